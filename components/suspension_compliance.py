@@ -30,6 +30,27 @@ Load cases (a left wheel, ISO 8855 axes)
   ``1 / (W_vᵀ K_susp⁻¹ W_v)`` (N/mm). With rigid links it equals
   ``k_S (dL_S/dz)²``, the spring rate times the squared installation ratio
   (Gillespie §7, "wheel rate").
+
+The convention of the cascaded coefficients: per axle load
+------------------------------------------------------------
+:func:`analyze_compliance` gives the response of **one wheel** to a load on that wheel. The
+subsystem-level coefficients that the vehicle model reads (and that the ATC cascades) are
+**axle** coefficients: the road-wheel steer (ISO z rotation, the mean of both wheels) or
+camber per **axle** lateral force at the contact patches, and per **axle** aligning moment
+(the sum of both wheels' moments about their vertical axes), with the steering rack held
+(the tie rod's inner joint fixed to the body). That is the reading of B.18
+(``K_LFCS = 2 (W_R A_R - W_F A_F)``, ``W`` per wheel, so ``2 W`` is the axle's lateral force
+per unit lateral acceleration) and B.19 (``2 W_F K_SCF (L_PT + L_MT)``: the axle's aligning
+moment), and of the vehicle model (:mod:`components.vehicle_metrics.steady_state`, the axle
+forces ``F_f = m (b + t_p) / L``; :mod:`~components.vehicle_metrics.linear_model`, the
+steering stiffness ``1 / K_SCF`` against the axle's steer moment). An axle force ``F``
+puts ``F / 2`` on each wheel (equal cornering stiffness left and right, the linear model's
+assumption); with the rack held the two wheels do not interact, and the mirrored right
+wheel steers as the left one does (same ISO direction), so every axle coefficient is the
+wheel coefficient times :data:`AXLE_LOAD_SHARE` = 1/2. Both the steer angle and the
+moment are about the vertical axis, as a K&C rig measures them; the projection onto the
+steer axis (cos KPI, cos caster: a few %) is neglected, as B.19 does. The lateral wheel-centre
+displacement and the wheel rate stay per wheel.
 """
 
 from __future__ import annotations
@@ -43,6 +64,14 @@ from components.complex_step import block_partials, block_rows_cols
 from components.geometry import plucker_lines
 from components.suspension_kinematics import SuspensionGeometryError, format_point
 from components.suspension_linkage import condition_numbers
+
+AXLE_LOAD_SHARE = 0.5
+"""Share of an axle's lateral force (or aligning moment) carried by one wheel; the axle
+coefficient is the wheel coefficient times this share (see the module docstring)."""
+
+AXLE_COEFFICIENTS = ("lat_force_compliance_steer", "lat_force_camber_compliance",
+                     "aligning_torque_compliance_steer")
+"""The compliance coefficients cascaded per axle (the three compliance variables of §4.5)."""
 
 SINGULAR_STIFFNESS_CONDITION = 1e14
 """Condition number of the scaled wheel stiffness above which it is treated as singular."""
@@ -106,6 +135,15 @@ def wheel_rate(lines: np.ndarray, stiffness: np.ndarray, center: np.ndarray,
     return 1.0 / np.sum(W * x, axis=-1)
 
 
+def axle_coefficients(wheel: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Return the axle coefficients of :data:`AXLE_COEFFICIENTS` from one wheel's values.
+
+    Axle coefficient = wheel coefficient x :data:`AXLE_LOAD_SHARE` (module docstring); the
+    other entries (lateral displacement, wheel rate) are returned per wheel, unchanged.
+    """
+    return {k: (v * AXLE_LOAD_SHARE if k in AXLE_COEFFICIENTS else v) for k, v in wheel.items()}
+
+
 def analyze_compliance(
     suspension: Any,
     hardpoints: np.ndarray,
@@ -113,7 +151,10 @@ def analyze_compliance(
     spring_stiffness: np.ndarray,
     tire_stiffness: np.ndarray,
 ) -> tuple[dict[str, np.ndarray], np.ndarray, list[str]]:
-    """Return the compliances (rad/N, rad/(N m)), status codes and reasons of a population.
+    """Return one wheel's compliances (rad/N, rad/(N m)), status codes and reasons.
+
+    Per-wheel values (a unit load on this wheel); :func:`axle_coefficients` turns them into
+    the axle coefficients of the vehicle model.
 
     Parameters
     ----------
@@ -188,6 +229,9 @@ def analyze_compliance(
 class SuspensionComplianceComp(om.ExplicitComponent):
     """Lateral-force and aligning-torque compliances of one axle's suspension (B.36-B.47).
 
+    The three compliance coefficients are **axle** coefficients (module docstring: the
+    wheel's response times :data:`AXLE_LOAD_SHARE`), as the vehicle model reads them.
+
     Options
     -------
     suspension : SuspensionType
@@ -210,11 +254,13 @@ class SuspensionComplianceComp(om.ExplicitComponent):
 
     Outputs
     -------
-    lat_force_compliance_steer_<axle> : (N,), deg/N
-    lat_force_camber_compliance_<axle> : (N,), deg/N
-    aligning_torque_compliance_steer_<axle> : (N,), deg/(N*m)
-    lateral_force_displacement_<axle> : (N,), mm/N, lateral wheel-centre displacement
-    wheel_rate_<axle> : (N,), N/mm, vertical rate at the contact patch without the tire
+    lat_force_compliance_steer_<axle> : (N,), deg/N, per axle lateral force
+    lat_force_camber_compliance_<axle> : (N,), deg/N, per axle lateral force
+    aligning_torque_compliance_steer_<axle> : (N,), deg/(N*m), per axle aligning moment
+    lateral_force_displacement_<axle> : (N,), mm/N, lateral wheel-centre displacement per
+        wheel force
+    wheel_rate_<axle> : (N,), N/mm, vertical rate at one wheel's contact patch without the
+        tire
     compliance_infeasible_<axle> : (N,), 1.0 where it cannot be evaluated
     n_compliance_infeasible_<axle> : (1,), count
     """
@@ -260,9 +306,10 @@ class SuspensionComplianceComp(om.ExplicitComponent):
                     self.declare_partials(name, wrt, rows=rows, cols=cols)
 
     def _evaluate(self, inputs):
-        values, status, reasons = analyze_compliance(
+        wheel, status, reasons = analyze_compliance(
             self.options["suspension"], inputs["hardpoints"], inputs["link_stiffness"] * 1e3,
             inputs["spring_stiffness"] * 1e3, inputs["tire_vertical_stiffness"] * 1e3)
+        values = axle_coefficients(wheel)
         out = {}
         for key, (name, units, factor) in self._out.items():
             out[name] = values[key] * (factor if units in ("mm/N", "N/mm") else 180.0 / np.pi)

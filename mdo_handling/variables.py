@@ -98,17 +98,19 @@ _SUSPENSION = [
        2420.0, 1936.0, 2904.0, "suspension", "front", doe_bounds=(1210.0, 3630.0)),
     _v("shock_damping_rear", "N*s/m", "Damping coefficient of a rear damper at the wheel.",
        1746.0, 1397.0, 2095.0, "suspension", "rear", doe_bounds=(873.0, 2619.0)),
-    _v("lat_force_compliance_steer_front", "deg/N", "Steer angle per lateral force at the "
-       "contact patch (ISO 8855: both positive to the left; negative steers the front "
-       "wheels out of the turn, i.e. compliance understeer).",
+    _v("lat_force_compliance_steer_front", "deg/N", "Front road-wheel steer (mean of both "
+       "wheels) per axle lateral force at the contact patches, rack held (ISO 8855: both "
+       "positive to the left; negative steers the front wheels out of the turn, i.e. "
+       "compliance understeer). Per axle: half the one-wheel value (B.18).",
        -1.01e-4, -1.51e-4, -5.03e-5, "suspension", "front"),
-    _v("lat_force_compliance_steer_rear", "deg/N", "Rear steer angle per lateral force at "
-       "the contact patch.", 5.90e-6, 2.95e-6, 8.85e-6, "suspension", "rear",
+    _v("lat_force_compliance_steer_rear", "deg/N", "Rear road-wheel steer (mean of both "
+       "wheels) per axle lateral force at the contact patches (B.18).", 5.90e-6, 2.95e-6, 8.85e-6, "suspension", "rear",
        source="Table 10 (value), Table 25 (bounds)"),
-    _v("lat_force_camber_compliance_front", "deg/N", "Camber change per lateral force at the "
-       "contact patch.", 1.18e-4, 9.44e-5, 1.42e-4, "suspension", "front",
+    _v("lat_force_camber_compliance_front", "deg/N", "Front camber change (mean of both "
+       "wheels) per axle lateral force at the contact patches.", 1.18e-4, 9.44e-5, 1.42e-4, "suspension", "front",
        doe_bounds=(5.90e-5, 1.77e-4)),
-    _v("lat_force_camber_compliance_rear", "deg/N", "Rear camber change per lateral force.",
+    _v("lat_force_camber_compliance_rear", "deg/N", "Rear camber change (mean of both wheels) "
+       "per axle lateral force.",
        6.35e-5, 3.17e-5, 9.52e-5, "suspension", "rear",
        source="Table 10 (value), Table 25 (bounds)"),
     _v("roll_camber_front", "deg/deg", "Camber change (to the ground) per body roll angle.",
@@ -143,10 +145,11 @@ _STEERING = [
     _v("scrub_radius", "mm", "Kingpin offset at the ground (positive = steer axis meets the "
        "ground inboard of the contact centre).", 34.0, -15.3, 40.8, "steering", "front",
        doe_bounds=(-51.0, 51.0)),
-    _v("aligning_torque_compliance_steer_front", "deg/(N*m)", "Front steer angle per "
-       "aligning moment.", 2.83e-4, 1.42e-4, 4.25e-4, "steering", "front"),
-    _v("aligning_torque_compliance_steer_rear", "deg/(N*m)", "Rear steer angle per aligning "
-       "moment.", 3.34e-4, 1.67e-4, 5.01e-4, "steering", "rear",
+    _v("aligning_torque_compliance_steer_front", "deg/(N*m)", "Front road-wheel steer (mean of both "
+       "wheels) per axle aligning moment (sum of both wheels', about the vertical), rack "
+       "held (B.19).", 2.83e-4, 1.42e-4, 4.25e-4, "steering", "front"),
+    _v("aligning_torque_compliance_steer_rear", "deg/(N*m)", "Rear road-wheel steer (mean of both "
+       "wheels) per axle aligning moment (B.19).", 3.34e-4, 1.67e-4, 5.01e-4, "steering", "rear",
        source="Table 10 (value), Table 25 (bounds)"),
     _v("lock_angle", "deg", "Largest front road-wheel angle at full lock, the wheel-envelope "
        "packaging limit (the inner wheel's, or the outer's with reverse Ackermann).", 40.8,
