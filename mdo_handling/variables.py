@@ -104,10 +104,12 @@ _SUSPENSION = [
        "compliance understeer). Per axle: half the one-wheel value (B.18).",
        -1.01e-4, -1.51e-4, -5.03e-5, "suspension", "front"),
     _v("lat_force_compliance_steer_rear", "deg/N", "Rear road-wheel steer (mean of both "
-       "wheels) per axle lateral force at the contact patches (B.18).", 5.90e-6, 2.95e-6, 8.85e-6, "suspension", "rear",
+       "wheels) per axle lateral force at the contact patches (B.18).", 5.90e-6, 2.95e-6,
+       8.85e-6, "suspension", "rear",
        source="Table 10 (value), Table 25 (bounds)"),
     _v("lat_force_camber_compliance_front", "deg/N", "Front camber change (mean of both "
-       "wheels) per axle lateral force at the contact patches.", 1.18e-4, 9.44e-5, 1.42e-4, "suspension", "front",
+       "wheels) per axle lateral force at the contact patches.", 1.18e-4, 9.44e-5, 1.42e-4,
+       "suspension", "front",
        doe_bounds=(5.90e-5, 1.77e-4)),
     _v("lat_force_camber_compliance_rear", "deg/N", "Rear camber change (mean of both wheels) "
        "per axle lateral force.",
@@ -145,8 +147,8 @@ _STEERING = [
     _v("scrub_radius", "mm", "Kingpin offset at the ground (positive = steer axis meets the "
        "ground inboard of the contact centre).", 34.0, -15.3, 40.8, "steering", "front",
        doe_bounds=(-51.0, 51.0)),
-    _v("aligning_torque_compliance_steer_front", "deg/(N*m)", "Front road-wheel steer (mean of both "
-       "wheels) per axle aligning moment (sum of both wheels', about the vertical), rack "
+    _v("aligning_torque_compliance_steer_front", "deg/(N*m)", "Front road-wheel steer (mean of "
+       "both wheels) per axle aligning moment (sum of both wheels', about the vertical), rack "
        "held (B.19).", 2.83e-4, 1.42e-4, 4.25e-4, "steering", "front"),
     _v("aligning_torque_compliance_steer_rear", "deg/(N*m)", "Rear road-wheel steer (mean of both "
        "wheels) per axle aligning moment (B.19).", 3.34e-4, 1.67e-4, 5.01e-4, "steering", "rear",

@@ -55,12 +55,14 @@ from components.vehicle_metrics.parameters import DESIGN_INPUTS
 from mdo_handling.atc import (
     ATCDriver,
     ATCModel,
+    BlockSubSolver,
     Element,
     GASubSolver,
     GradientSubSolver,
     Hierarchy,
     Link,
     Response,
+    SubSolver,
     Variable,
 )
 from mdo_handling.atc import settings as atc_settings
@@ -475,11 +477,16 @@ class VehicleDesignSetup:
         sec = self.section
         ga = sec["ga"]
         polish = None if ga["polish"] == "none" else ga["polish"]
-        top = GASubSolver(pop_size=int(ga["pop_size"]), max_gen=int(ga["max_generations"]),
-                          ftol=float(ga["function_tolerance"]),
-                          stall_generations=int(ga["stall_generations"]), polish_method=polish,
-                          polish_maxiter=int(ga["polish_maxiter"]),
-                          warm_start_radius=ga["warm_start_radius"])
+        top: SubSolver = GASubSolver(
+            pop_size=int(ga["pop_size"]), max_gen=int(ga["max_generations"]),
+            ftol=float(ga["function_tolerance"]), stall_generations=int(ga["stall_generations"]),
+            polish_method=polish, polish_maxiter=int(ga["polish_maxiter"]),
+            warm_start_radius=ga["warm_start_radius"])
+        if ga["targets"] == "gradient":
+            n_targets = len(self.cascaded)
+            step = GASubSolver(pop_size=n_targets + 1, max_gen=1, polish_method="L-BFGS-B",
+                               polish_maxiter=int(ga["target_maxiter"]), warm_start_radius=0.0)
+            top = BlockSubSolver(local=top, targets=step)
         lv2 = sec["level2"]
         if lv2["kind"] == "gradient":
             sub = GradientSubSolver(method="SLSQP", tol=float(lv2["tol"]),
@@ -524,10 +531,76 @@ def _variable_units(setup: VehicleDesignSetup) -> dict[str, str | None]:
     return {n: DESIGN_VARIABLES[n].units for n in setup.reference_values}
 
 
+def result_blocks(setup: VehicleDesignSetup, local: Mapping[str, float],
+                  axles: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> dict[str, Any]:
+    """The reference, component-level and final blocks of a vehicle design result.
+
+    Parameters
+    ----------
+    setup : VehicleDesignSetup
+        The design.
+    local : mapping
+        Level-1 free variables (catalogue units).
+    axles : mapping
+        ``axle -> (u (D, 3), bushing ratios (F,))``: the component-level design of every
+        redesigned axle (one set of knuckle points used by both components).
+
+    Returns
+    -------
+    dict
+        ``reference`` (the vehicle file evaluated, which is also its component design
+        bottom-up when the file is consistent, and the component design's evaluation),
+        ``level2`` (per axle: hardpoints in mm, bushings in N/mm, the coefficients they give
+        as ``responses``, the suspension type), ``final`` (the level-1 variables with the
+        coefficients of the components in place, re-evaluated: metrics, attributes,
+        objective) and ``units``.
+    """
+    reference = setup.evaluate_vehicle(setup.reference_values)
+    ref_axles = setup.reference_components
+    ref_components = dict(setup.reference_values)
+    for axle in setup.axles:
+        ref_components.update(ref_axles[axle]["values"])
+    ref_component_eval = setup.evaluate_vehicle(ref_components)
+    final_vars = {**setup.reference_values, **local}
+    level2 = {}
+    for axle, (u, ratio) in axles.items():
+        comp_level = setup.evaluate_axle(axle, u, ratio)
+        level2[axle] = {"hardpoints": comp_level["hardpoints"],
+                        "bushings": comp_level["bushings"],
+                        "responses": comp_level["values"],
+                        "suspension": setup.suspensions[axle].id}
+        final_vars.update(comp_level["values"])
+    final_eval = setup.evaluate_vehicle(final_vars)
+    units = _variable_units(setup)
+    units.update(setup.metric_units)
+    return {
+        "reference": {
+            "vehicle": str(setup.vehicle.file),
+            "variables": {n: setup.reference_values[n] for n in setup.free},
+            "metrics": reference["metrics"], "attributes": reference["attributes"],
+            "objective": reference["objective"],
+            "hardpoints": {a: r["hardpoints"] for a, r in ref_axles.items()},
+            "bushings": {a: r["bushings"] for a, r in ref_axles.items()},
+            "component_responses": {a: r["values"] for a, r in ref_axles.items()},
+            "component_design": {"metrics": ref_component_eval["metrics"],
+                                 "attributes": ref_component_eval["attributes"],
+                                 "objective": ref_component_eval["objective"]},
+        },
+        "level2": level2,
+        "final": {"variables": {n: final_vars[n] for n in setup.free},
+                  "metrics": final_eval["metrics"], "attributes": final_eval["attributes"],
+                  "objective": final_eval["objective"], "infeasible": final_eval["infeasible"]},
+        "units": {**units, "hardpoints": "mm", "bushings": "N/mm"},
+    }
+
+
 def run_vehicle_design(study_section: Mapping[str, Any], objective: Mapping[str, Any], *,
                        seed: int, progress: Callable[[str], Any] = print,
                        folder: Any = None, base_dir: str | Path = ".") -> dict[str, Any]:
-    """Run the two-level vehicle ATC and return every level's design (JSON-serializable).
+    """Run the vehicle design and return every level's design (JSON-serializable).
+
+    ``design.method`` chooses the two-level ATC (``atc``, the default) or the all-in-one
+    optimization (``all_in_one``, :func:`mdo_handling.vehicle_all_in_one.run_all_in_one`).
 
     Parameters
     ----------
@@ -547,24 +620,21 @@ def run_vehicle_design(study_section: Mapping[str, Any], objective: Mapping[str,
     Returns
     -------
     dict
-        ``converged``, ``stop_reason``, ``iterations``, ``model_evaluations``,
+        ``method``, ``converged``, ``stop_reason``, ``iterations``, ``model_evaluations``,
         ``wall_time_s``, ``seeds``, ``reference``, ``level1``, ``level2``, ``final``,
         ``consistency``, ``units``, ``history`` (see the contract in docs/vehicle_design.md).
     """
     t0 = time.perf_counter()
     section = (dict(study_section) if _is_expanded(study_section)
                else expand_section(study_section, base_dir))
+    if section["method"] == "all_in_one":
+        from mdo_handling.vehicle_all_in_one import run_all_in_one
+
+        return run_all_in_one(section, objective, seed=seed, progress=progress, folder=folder)
     setup = VehicleDesignSetup(section, objective)
     progress(f"vehicle design: {len(setup.local)} level-1 variables, "
              f"{len(setup.cascaded)} cascaded targets, redesigned axles "
              f"{', '.join(setup.axles) or 'none'}")
-    reference = setup.evaluate_vehicle(setup.reference_values)
-    ref_axles = setup.reference_components
-    ref_components = dict(setup.reference_values)
-    for axle in setup.axles:
-        ref_components.update(ref_axles[axle]["values"])
-    ref_component_eval = setup.evaluate_vehicle(ref_components)
-
     prob = setup.problem(seed=seed, folder=folder, progress=progress)
     with _quiet_unitless():
         prob.run_driver()
@@ -574,31 +644,21 @@ def run_vehicle_design(study_section: Mapping[str, Any], objective: Mapping[str,
     design = res.design
     level1_vars = _physical_targets(setup, design)
     level1_eval = setup.evaluate_vehicle({**setup.reference_values, **level1_vars})
-    level2, final_vars = {}, {**setup.reference_values, **level1_vars}
+    axles = {a: (np.asarray(design[f"kinematics_{a}"]["u"]),
+                 np.asarray(design[f"compliance_{a}"]["bushings"])) for a in setup.axles}
+    blocks = result_blocks(setup, {n: level1_vars[n] for n in setup.local}, axles)
     per_variable: dict[str, float] = {}
-    for axle in setup.axles:
-        u_kin = np.asarray(design[f"kinematics_{axle}"]["u"])
+    for axle, lv in blocks["level2"].items():
+        u_kin = axles[axle][0]
         u_comp = np.asarray(design[f"compliance_{axle}"]["u"])
-        ratio = np.asarray(design[f"compliance_{axle}"]["bushings"])
-        comp_level = setup.evaluate_axle(axle, u_kin, ratio)
-        targets = {i: level1_vars[i] for i in comp_level["values"]}
-        level2[axle] = {
-            "hardpoints": comp_level["hardpoints"], "bushings": comp_level["bushings"],
-            "targets": targets, "responses": comp_level["values"],
-            "hardpoint_copy_gap_mm": float(np.max(np.abs(u_kin - u_comp) * setup.axle_specs[
-                axle]["kinematics"].half_width) * 1e3),
-            "suspension": setup.suspensions[axle].id,
-        }
-        final_vars.update(comp_level["values"])
-        for i, r in comp_level["values"].items():
-            per_variable[i] = abs(targets[i] - r) / setup.scale[i]
+        lv["targets"] = {i: level1_vars[i] for i in lv["responses"]}
+        lv["hardpoint_copy_gap_mm"] = float(np.max(np.abs(u_kin - u_comp) * setup.axle_specs[
+            axle]["kinematics"].half_width) * 1e3)
+        for i, r in lv["responses"].items():
+            per_variable[i] = abs(lv["targets"][i] - r) / setup.scale[i]
         hp_t = np.asarray(design["vehicle"][f"hp_{axle}"])
         per_variable[f"hardpoints_{axle}"] = float(max(np.max(np.abs(hp_t - u_kin)),
                                                        np.max(np.abs(hp_t - u_comp))))
-    final_eval = setup.evaluate_vehicle(final_vars)
-    free_final = {n: final_vars[n] for n in setup.free}
-    units = _variable_units(setup)
-    units.update(setup.metric_units)
     history = [{k: (float(v) if isinstance(v, (float, np.floating)) else v)
                 for k, v in row.items() if ":" not in k} for row in res.history]
     for row in history:
@@ -609,6 +669,7 @@ def run_vehicle_design(study_section: Mapping[str, Any], objective: Mapping[str,
                               "seed": int(r.seed)} for r in res.solve_log]}
     max_abs = max((float(np.max(np.abs(c))) for c in res.consistency.values()), default=0.0)
     return {
+        "method": "atc",
         "converged": bool(res.converged), "stop_reason": res.reason,
         "iterations": int(res.iterations), "model_evaluations": int(res.evaluations),
         "subproblem_solves": int(res.solves),
@@ -617,24 +678,10 @@ def run_vehicle_design(study_section: Mapping[str, Any], objective: Mapping[str,
         "tolerances": {k: prob.driver.tolerance(k)
                        for k in ("consistency", "change", "multiplier", "dual",
                                  "objective")},
-        "reference": {
-            "vehicle": str(setup.vehicle.file),
-            "variables": {n: setup.reference_values[n] for n in setup.free},
-            "metrics": reference["metrics"], "attributes": reference["attributes"],
-            "objective": reference["objective"],
-            "hardpoints": {a: r["hardpoints"] for a, r in ref_axles.items()},
-            "bushings": {a: r["bushings"] for a, r in ref_axles.items()},
-            "component_responses": {a: r["values"] for a, r in ref_axles.items()},
-            "component_design": {"metrics": ref_component_eval["metrics"],
-                                 "objective": ref_component_eval["objective"]},
-        },
+        **blocks,
         "level1": {"variables": {n: level1_vars[n] for n in setup.free},
                    "objective": level1_eval["objective"], "metrics": level1_eval["metrics"],
                    "attributes": level1_eval["attributes"]},
-        "level2": level2,
-        "final": {"variables": free_final, "metrics": final_eval["metrics"],
-                  "attributes": final_eval["attributes"], "objective": final_eval["objective"],
-                  "infeasible": final_eval["infeasible"]},
         "consistency": {"max_abs": max_abs,
                         "max_rel": max(per_variable.values(), default=0.0),
                         "per_variable": per_variable,
@@ -643,6 +690,5 @@ def run_vehicle_design(study_section: Mapping[str, Any], objective: Mapping[str,
         "free_variables": list(setup.free), "cascaded_variables": list(setup.cascaded),
         "bounds": {n: list(setup.bounds[n]) for n in setup.free},
         "widened_bounds": setup.widened_bounds,
-        "units": {**units, "hardpoints": "mm", "bushings": "N/mm"},
         "history": history,
     }

@@ -272,3 +272,41 @@ def geometric_design(res):
     top, c1, c2 = d["top"], d["c1"], d["c2"]
     return np.concatenate([top["z3"], top["z4"], top["z5"], top["z6"], top["z7"], c1["z8"],
                            c1["z9"], c1["z10"], top["z11"], c2["z12"], c2["z13"], c2["z14"]])
+
+
+def quadratic_coordination_top(n: int) -> om.Group:
+    """f0 = (x0 - 1)^2 + (a - 2)^2 + (b - x0)^2 (a, b are targets; s only links a and b)."""
+    g = om.Group()
+    g.add_subsystem("f", om.ExecComp(
+        "f0 = (x0 - 1)**2 + (a - 2)**2 + (b - x0)**2", f0={"shape": (n,)}, x0={"shape": (n,)},
+        a={"shape": (n,)}, b={"shape": (n,)}, has_diag_partials=True), promotes=["*"])
+    return g
+
+
+def quadratic_coordination_hierarchy(box: float = 5.0) -> Hierarchy:
+    """The quadratic problem whose shared ``s`` is a pure coordination target of the top.
+
+    As :func:`quadratic_hierarchy` without the top's ``(s - 0.5)^2`` term: ``s`` has no
+    input path, it only ties the copies of children a and b (the knuckle points of the
+    vehicle hierarchy are such a target).
+    """
+    h = quadratic_hierarchy(box)
+    top = h["top"]
+    targets = [t if t.name != "s" else Variable("s", -box, box, 0.0) for t in top.targets]
+    new_top = Element(name="top", level=1, factory=quadratic_coordination_top, objective="f0",
+                      local_vars=top.local_vars, targets=targets)
+    return Hierarchy([new_top, h["a"], h["b"]], list(h.links))
+
+
+def quadratic_coordination_all_in_one() -> tuple[np.ndarray, float]:
+    """All-in-one optimum ``([x0, u0, u1, p0, p1, s], f*)`` of the coordination variant."""
+
+    def f(z: np.ndarray) -> float:
+        x0, u0, u1, p0, p1, s = z
+        a, b = u0 + u1, p0 - p1
+        return ((x0 - 1) ** 2 + (a - 2) ** 2 + (b - x0) ** 2
+                + (u0 - 1) ** 2 + u1 ** 2 + (s - u0) ** 2
+                + p0 ** 2 + p1 ** 2 + 0.5 * p0 + (s + p1 - 1) ** 2)
+
+    sol = minimize(f, np.zeros(6), method="BFGS", options={"gtol": 1e-12})
+    return sol.x, float(sol.fun)

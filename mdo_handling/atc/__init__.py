@@ -27,13 +27,20 @@ from mdo_handling.atc.penalty import (
     update_multipliers,
     update_weights,
 )
-from mdo_handling.atc.solvers import GASubSolver, GradientSubSolver, SubSolver
+from mdo_handling.atc.solvers import (
+    BlockSubSolver,
+    GASubSolver,
+    GradientSubSolver,
+    SubSolver,
+    coordination_target,
+)
 
 __all__ = [
     "ALPenaltyComp",
     "ATCDriver",
     "ATCModel",
     "ATCResult",
+    "BlockSubSolver",
     "Constraint",
     "Element",
     "ElementGroup",
@@ -46,6 +53,7 @@ __all__ = [
     "SubSolver",
     "Variable",
     "al_penalty",
+    "coordination_target",
     "update_multipliers",
     "update_weights",
     "write_n2",

@@ -58,7 +58,12 @@ from mdo_handling.atc.hierarchy import Element, Hierarchy
 from mdo_handling.atc.history import write_csv_atomic
 from mdo_handling.atc.model import ATCModel, element_path
 from mdo_handling.atc.penalty import update_multipliers, update_weights
-from mdo_handling.atc.solvers import GASubSolver, SubSolver
+from mdo_handling.atc.solvers import (
+    BlockSubSolver,
+    GASubSolver,
+    SubSolver,
+    coordination_target,
+)
 from mdo_handling.atc.subproblem import ElementSubproblem, SolveRecord
 
 
@@ -266,12 +271,14 @@ class ATCDriver(Driver):
         """The sub-problem solver of element ``el`` (``element_subsolvers`` or the default)."""
         return self.options["element_subsolvers"].get(el.name, self.subsolver)
 
-    def _subproblem(self, el: Element) -> ElementSubproblem:
-        if el.name not in self._subproblems:
-            solver = self.subsolver_of(el)
-            self._subproblems[el.name] = ElementSubproblem(
-                self.hierarchy, el, solver.vec_size, solver.make_driver())
-        return self._subproblems[el.name]
+    def _subproblem(self, el: Element, block: str = "all", solver: SubSolver | None = None,
+                    free: tuple[str, ...] | None = None) -> ElementSubproblem:
+        key = f"{el.name}:{block}"
+        if key not in self._subproblems:
+            solver = self.subsolver_of(el) if solver is None else solver
+            self._subproblems[key] = ElementSubproblem(
+                self.hierarchy, el, solver.vec_size, solver.make_driver(), free=free)
+        return self._subproblems[key]
 
     def element_seed(self, element_index: int, iteration: int, inner: int) -> int:
         """Seed of one sub-problem solve, derived from the base seed (reproducible)."""
@@ -330,24 +337,63 @@ class ATCDriver(Driver):
     def _solve(self, el: Element, index: int, iteration: int, inner: int,
                design: dict[str, dict[str, np.ndarray]], responses: dict[str, np.ndarray],
                v: dict[str, np.ndarray], w: dict[str, np.ndarray]) -> SolveRecord:
+        solver = self.subsolver_of(el)
+        seed = self.element_seed(index, iteration, inner)
+        if not isinstance(solver, BlockSubSolver):
+            return self._solve_block(el, "all", solver, None, seed, iteration, inner, design,
+                                     responses, v, w)
+        self._coordination_targets(el, design, responses, v, w)
+        blocks = solver.blocks(el)
+        records = []
+        for b, (name, sub, free) in enumerate(blocks):
+            block_seed = int(np.random.SeedSequence([seed, b]).generate_state(1)[0])
+            records.append(self._solve_block(el, name, sub, free, block_seed, iteration, inner,
+                                             design, responses, v, w))
+        if not records:  # only coordination targets: evaluate the element once
+            records.append(self._solve_block(el, "all", solver.local, (), seed, iteration,
+                                             inner, design, responses, v, w, run=False))
+        last = records[-1]
+        return SolveRecord(el.name, iteration, inner, seed,
+                           sum(r.evaluations for r in records),
+                           sum(r.gradient_evaluations for r in records), last.objective,
+                           last.penalized_objective, all(r.success for r in records))
+
+    def _coordination_targets(self, el: Element, design, responses, v, w) -> None:
+        """Set ``el``'s coordination-only targets to their exact penalty minimizer."""
         h = self.hierarchy
-        sp = self._subproblem(el)
+        for t in el.targets:
+            if t.path is not None:
+                continue
+            terms = [(responses[lk.name], v[lk.name], w[lk.name])
+                     for lk in h.links_to_children(el.name) if lk.target == t.name]
+            if terms:
+                design[el.name][t.name] = coordination_target(
+                    t.array(t.lower), t.array(t.upper), terms)
+
+    def _solve_block(self, el: Element, block: str, solver: SubSolver,
+                     free: tuple[str, ...] | None, seed: int, iteration: int, inner: int,
+                     design: dict[str, dict[str, np.ndarray]], responses: dict[str, np.ndarray],
+                     v: dict[str, np.ndarray], w: dict[str, np.ndarray],
+                     run: bool = True) -> SolveRecord:
+        h = self.hierarchy
+        sp = self._subproblem(el, block, solver, free)
         targets = {lk.name: design[lk.parent][lk.target] for lk in h.links_to_parent(el.name)}
         sp.set_coordination(targets, responses, v, w)
         sp.set_design(design[el.name])
-        seed = self.element_seed(index, iteration, inner)
-        warm = {f"element.design.{k}": val[None] for k, val in design[el.name].items()}
-        solver = self.subsolver_of(el)
-        solver.prepare(sp.problem.driver, seed, warm)
         ev0, gr0 = sp.counts
-        # ScipyOptimizeDriver prints failures on stdout unconditionally; the outcome of every
-        # solve is kept in the solve log instead (stdout is for the CLI's results).
-        with contextlib.redirect_stdout(io.StringIO()):
-            outcome = sp.problem.run_driver()
-        row = solver.best_row(sp.problem)
-        best = sp.design(row)
-        # Re-evaluate at the best design so that the responses belong to it.
-        sp.set_design(best)
+        success = True
+        if run:
+            warm = {f"element.design.{k}": val[None] for k, val in design[el.name].items()
+                    if k in sp.free}
+            solver.prepare(sp.problem.driver, seed, warm)
+            # ScipyOptimizeDriver prints failures on stdout unconditionally; the outcome of
+            # every solve is kept in the solve log instead (stdout is for the CLI's results).
+            with contextlib.redirect_stdout(io.StringIO()):
+                outcome = sp.problem.run_driver()
+            success = bool(outcome.success)
+            best = sp.design(solver.best_row(sp.problem))
+            # Re-evaluate at the best design so that the responses belong to it.
+            sp.set_design(best)
         sp.problem.run_model()
         design[el.name] = sp.design(0)
         responses.update(sp.responses(0))
@@ -355,7 +401,6 @@ class ATCDriver(Driver):
         self._check_finite(f"element {el.name!r} (iteration {iteration}, seed {seed})",
                            {**sp.responses(0), **design[el.name], "objective": np.array(total)})
         ev1, gr1 = sp.counts
-        success = bool(outcome.success)
         return SolveRecord(el.name, iteration, inner, seed, ev1 - ev0, gr1 - gr0, f, total,
                            success)
 

@@ -174,3 +174,99 @@ class GASubSolver(SubSolver):
         """Set the GA's seed and (with ``warm_start``) its initial population."""
         driver.options["seed"] = seed
         driver.options["initial_population"] = dict(warm_start) if self.warm_start else None
+
+
+class BlockSubSolver(SubSolver):
+    """Solve an element's sub-problem by blocks of variables (block-coordinate descent).
+
+    One solve of element ``ij``'s sub-problem (Eq. 4) becomes, in this order:
+
+    1. **Coordination-only targets** (a target with no input path: it enters only the
+       penalties, like the knuckle points that two sibling elements share): the exact
+       minimizer of ``sum_k v_k (t - r_k) + w_k^2 (t - r_k)^2`` over the ``k`` children
+       tied to it, ``t = sum_k (2 w_k^2 r_k - v_k) / sum_k 2 w_k^2``, clipped to the bounds
+       (no model evaluation).
+    2. **Local variables** by ``local`` (e.g. the GA), with every target held.
+    3. **Targets that enter the element's analysis** by ``targets`` (e.g. a bounded
+       quasi-Newton step with batched forward differences), with the local variables held.
+
+    A population-based solver then never samples targets at random: under a consistency
+    penalty such samples cost far more than any local variable can win back, so a GA whose
+    genome holds the targets barely improves even the local variables (DESIGN.md §7). The
+    targets instead take the gradient step the objective and the penalties ask for. Blocks
+    2 and 3 may be repeated (``sweeps``).
+
+    Parameters
+    ----------
+    local : SubSolver
+        Solver of the local variables (block 2).
+    targets : SubSolver or None
+        Solver of the analysis targets (block 3); ``None`` holds them (then only the
+        multipliers and the children move them).
+    sweeps : int
+        Repetitions of blocks 2-3 per solve.
+    """
+
+    name = "block"
+
+    def __init__(self, local: SubSolver, targets: SubSolver | None = None,
+                 sweeps: int = 1) -> None:
+        self.local = local
+        self.targets = targets
+        self.sweeps = int(sweeps)
+        self.stochastic = local.stochastic or (targets is not None and targets.stochastic)
+
+    @property
+    def default_tolerances(self) -> dict[str, float]:
+        """The local solver's tolerances (the noisier block decides the noise floor)."""
+        return self.local.default_tolerances
+
+    @property
+    def vec_size(self) -> int:
+        """Rows of the local block's sub-problem."""
+        return self.local.vec_size
+
+    def make_driver(self) -> Driver:
+        """The local block's driver (the ATC driver builds one sub-problem per block)."""
+        return self.local.make_driver()
+
+    def prepare(self, driver: Driver, seed: int,
+                warm_start: Mapping[str, np.ndarray]) -> None:
+        """Delegated per block by the ATC driver."""
+        self.local.prepare(driver, seed, warm_start)
+
+    def blocks(self, element) -> list[tuple[str, SubSolver, tuple[str, ...]]]:
+        """``(block name, solver, free variable names)`` of blocks 2-3 of ``element``.
+
+        Blocks with no variable are left out.
+        """
+        local = tuple(v.name for v in element.local_vars)
+        analysis = tuple(t.name for t in element.targets if t.path is not None)
+        out = []
+        if local:
+            out.append(("local", self.local, local))
+        if analysis and self.targets is not None:
+            out.append(("targets", self.targets, analysis))
+        return out * self.sweeps
+
+
+def coordination_target(lower: np.ndarray, upper: np.ndarray,
+                        terms: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> np.ndarray:
+    """Exact minimizer of ``sum_k v_k (t - r_k) + w_k^2 (t - r_k)^2`` within the bounds.
+
+    Parameters
+    ----------
+    lower, upper : numpy.ndarray
+        Bounds of the target (entry-wise).
+    terms : list of (r, v, w)
+        Response, multiplier and weight of every link tied to the target.
+
+    The penalty is a separable convex quadratic, so the entry-wise unconstrained minimizer
+    ``sum_k (2 w_k^2 r_k - v_k) / sum_k 2 w_k^2`` clipped to the bounds is the bounded
+    minimizer. Entries whose weights are all zero keep the mean response.
+    """
+    num = sum(2.0 * w * w * r - v for r, v, w in terms)
+    den = sum(2.0 * w * w for _, _, w in terms)
+    mean = sum(r for r, _, _ in terms) / len(terms)
+    t = np.where(den > 0.0, num / np.where(den > 0.0, den, 1.0), mean)
+    return np.clip(t, lower, upper)

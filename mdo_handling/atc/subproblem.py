@@ -15,7 +15,7 @@ OpenMDAO driver solves it; the :mod:`~mdo_handling.atc.solvers` choose and confi
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,12 +56,16 @@ class ElementSubproblem:
         size for a vectorized GA).
     driver : om.Driver
         The driver that solves it.
+    free : sequence of str, optional
+        Names of the element's variables that are design variables of this sub-problem
+        (default: all); the others are held at the values :meth:`set_design` puts in.
     """
 
     def __init__(self, hierarchy: Hierarchy, element: Element, vec_size: int,
-                 driver: Driver) -> None:
+                 driver: Driver, free: Sequence[str] | None = None) -> None:
         self.element = element
         self.vec_size = vec_size
+        self.free = tuple(v.name for v in element.variables) if free is None else tuple(free)
         self.up = hierarchy.links_to_parent(element.name)
         self.down = hierarchy.links_to_children(element.name)
         links = [(lk.name, element.response(lk.response).dims,
@@ -82,6 +86,8 @@ class ElementSubproblem:
         for lk in self.down:
             model.connect(f"element.design.{lk.target}", f"atc.t__{lk.name}")
         for var in element.variables:
+            if var.name not in self.free:
+                continue
             shape = (vec_size, *var.dims)
             model.add_design_var(f"element.design.{var.name}",
                                  lower=np.broadcast_to(var.array(var.lower), shape),

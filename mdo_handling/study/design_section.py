@@ -47,6 +47,17 @@ GA_SECTION = s.section({
                        "its forward-difference gradient fills one population run.",
                        default="none", choices=["none", "SLSQP", "L-BFGS-B"]),
     "polish_maxiter": s.integer("Iterations of the polish.", default=20, minimum=1),
+    "targets": s.string(
+        "How level 1 moves its targets. 'gradient': the GA searches the free variables with "
+        "the targets held, then a bounded L-BFGS-B step (forward differences in one "
+        "population run) moves the coefficient targets under the objective and the "
+        "consistency penalties, and the shared knuckle points are set in closed form "
+        "(atc.BlockSubSolver). 'genome': the targets are genes of the GA beside the free "
+        "variables (the first wave's method; random target samples are penalized so "
+        "hard that the GA barely moves).", default="gradient",
+        choices=["gradient", "genome"]),
+    "target_maxiter": s.integer("'gradient' targets: L-BFGS-B iterations per level-1 "
+                                "solve.", default=20, minimum=1),
 }, "The GA sub-driver of the vehicle element (level 1).")
 
 LEVEL2_SECTION = s.section({
@@ -67,7 +78,31 @@ LEVEL2_SECTION = s.section({
     "tol": s.number("Gradient solver: SLSQP tolerance.", default=1e-8, minimum=0.0),
 }, "Sub-problem solver of the level-2 elements.")
 
+ALL_IN_ONE_SECTION = s.section({
+    "pop_size": s.integer("Individuals per generation.", default=48, minimum=2),
+    "max_generations": s.integer("Generation limit (without an evaluation budget).",
+                                 default=150, minimum=1),
+    "stall_generations": s.integer("Stop after this many generations without a relative "
+                                   "improvement above function_tolerance.", default=50,
+                                   minimum=1),
+    "function_tolerance": s.number("Function tolerance of the stall rule.", default=1e-3,
+                                   minimum=0.0),
+    "polish": s.string("SciPy method polishing the GA's best design ('none': off).",
+                       default="SLSQP", choices=["none", "SLSQP", "L-BFGS-B"]),
+    "polish_maxiter": s.integer("Polish iterations (without an evaluation budget).",
+                                default=40, minimum=1),
+    "evaluations": s.integer("Evaluation budget (0: none); four fifths to the GA, the rest "
+                             "to the polish.", default=0, minimum=0),
+}, "The all-in-one optimization (design.method: all_in_one).")
+
 DESIGN_SECTION = s.section({
+    "method": s.string(
+        "How the vehicle is designed: two-level analytical target cascading ('atc': the "
+        "vehicle at level 1, each redesigned axle's kinematics and compliance at level 2) "
+        "or one optimization over the free level-1 variables and the knuckle points and "
+        "bushings of every redesigned axle through the same components ('all_in_one', the "
+        "dissertation's AiO alternative of §2.3).", default="atc",
+        choices=["atc", "all_in_one"]),
     "vehicle": s.path("Vehicle YAML (studies/vehicles/...), relative to the study file."),
     "free_variables": s.list_of(
         s.string(choices=sorted(DESIGN_VARIABLES)),
@@ -104,6 +139,7 @@ DESIGN_SECTION = s.section({
         "overrides win.", default="recentred", choices=["recentred", "table22"]),
     "ga": GA_SECTION,
     "level2": LEVEL2_SECTION,
+    "all_in_one": ALL_IN_ONE_SECTION,
     "atc": atc_settings.SECTION,
 }, "The vehicle design run (ATC over the vehicle and its suspension components).")
 

@@ -1,0 +1,234 @@
+"""The all-in-one (AiO) vehicle design: one optimization over the component-level variables.
+
+The dissertation's alternative to ATC (§2.3): the objective of the vehicle design (Eq. 5 or
+the benchmark deviation) optimized directly over the level-1 free variables and, for every
+redesigned axle, the knuckle points and bushing stiffnesses, through the same components as
+the cascade (kinematics and compliance element groups -> the axle's coefficients -> the
+level-1 vehicle group). No targets, no consistency: every design is one physical car. The
+coefficients are kept within the study's bounds (the cascade's target bounds) as
+constraints, so both methods search the same design space.
+
+It is a user feature (``design.method: all_in_one``) and the yardstick of the cascade
+(``benchmarks/bench_cascade_vs_aio.py``): at the same number of model evaluations a cascade
+that designs the chassis should come close to it.
+
+The model is one OpenMDAO Problem evaluated for a whole GA population per run::
+
+    design (IndepVarComp: free variables, u_<axle>, bushings_<axle>)
+    kinematics_<axle>, compliance_<axle>   (the level-2 element groups, shared u)
+    vehicle                                 (the level-1 element group)
+    total                                   (vehicle objective + level-2 penalties)
+
+solved by :class:`~mdo_handling.ga.GADriver` (vectorized) with an optional SLSQP polish.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import openmdao.api as om
+
+from mdo_handling.vehicle_design import (
+    VehicleDesignSetup,
+    _quiet_unitless,
+    _units,
+    expand_section,
+    result_blocks,
+)
+from mdo_handling.vehicle_elements import (
+    ComplianceElementGroup,
+    KinematicsElementGroup,
+    VehicleElementGroup,
+)
+
+
+def all_in_one_problem(setup: VehicleDesignSetup, pop_size: int, seed: int, max_gen: int,
+                       polish: str | None, polish_maxiter: int, stall_generations: int,
+                       ftol: float, folder: Any = None) -> om.Problem:
+    """Return the set-up all-in-one Problem of ``setup`` with its GA driver.
+
+    Parameters
+    ----------
+    setup : VehicleDesignSetup
+        The vehicle design (variables, bounds, element specifications, objective).
+    pop_size, max_gen, stall_generations, ftol : int, int, int, float
+        GA settings (one model run per generation).
+    seed : int
+        GA seed.
+    polish : str or None
+        SciPy method polishing the GA's best design.
+    polish_maxiter : int
+        Polish iterations.
+    folder : RunFolder, optional
+        Gets the recorder database ``cases.sql``.
+    """
+    from mdo_handling.ga import GADriver
+
+    n = pop_size
+    model = om.Group()
+    ivc = om.IndepVarComp()
+    for name in setup.local:
+        lo, hi = setup.bounds[name]
+        x0 = float(np.clip(setup.reference_values[name], lo, hi))
+        ivc.add_output(name, np.full(n, x0), units=_units(name))
+    lo_r, hi_r = setup.section["bushing_ratio_bounds"][:2]
+    for axle in setup.axles:
+        specs = setup.axle_specs[axle]
+        d = len(setup.suspensions[axle].design_points())
+        ivc.add_output(f"u_{axle}", np.zeros((n, d, 3)))
+        ivc.add_output(f"bushings_{axle}", np.ones((n, len(specs["compliance"].free_links))))
+    model.add_subsystem("design", ivc)
+    penalties = ["fv"]
+    for axle in setup.axles:
+        specs = setup.axle_specs[axle]
+        model.add_subsystem(f"kinematics_{axle}", KinematicsElementGroup(
+            spec=specs["kinematics"], vec_size=n))
+        model.add_subsystem(f"compliance_{axle}", ComplianceElementGroup(
+            spec=specs["compliance"], vec_size=n))
+        model.connect(f"design.u_{axle}", [f"kinematics_{axle}.u", f"compliance_{axle}.u"])
+        model.connect(f"design.bushings_{axle}", f"compliance_{axle}.bushings.ratio")
+        penalties += [f"fk_{axle}", f"fc_{axle}"]
+    model.add_subsystem("vehicle", VehicleElementGroup(spec=setup.vehicle_spec, vec_size=n))
+    for name in setup.local:
+        model.connect(f"design.{name}", f"vehicle.subsystem.{name}")
+    for axle in setup.axles:
+        for kind in ("kinematics", "compliance"):
+            for i in setup.axle_specs[axle][kind].ids:
+                model.connect(f"{kind}_{axle}.responses.{i}", f"vehicle.subsystem.{i}")
+    expr = "f = " + " + ".join(penalties)
+    model.add_subsystem("total", om.ExecComp(expr, shape=(n,), **{
+        k: {"shape": (n,)} for k in ["f", *penalties]}, has_diag_partials=True))
+    model.connect("vehicle.objective.objective", "total.fv")
+    for axle in setup.axles:
+        model.connect(f"kinematics_{axle}.objective.objective", f"total.fk_{axle}")
+        model.connect(f"compliance_{axle}.objective.objective", f"total.fc_{axle}")
+
+    for name in setup.local:
+        lo, hi = setup.bounds[name]
+        model.add_design_var(f"design.{name}", lower=lo, upper=hi, units=_units(name))
+    for axle in setup.axles:
+        model.add_design_var(f"design.u_{axle}", lower=-1.0, upper=1.0)
+        model.add_design_var(f"design.bushings_{axle}", lower=lo_r, upper=hi_r)
+        for kind in ("kinematics", "compliance"):
+            for i in setup.axle_specs[axle][kind].ids:
+                lo, hi = sorted(np.array(setup.bounds[i]) / setup.scale[i])
+                model.add_constraint(f"{kind}_{axle}.responses.{i}", lower=float(lo),
+                                     upper=float(hi))
+    model.add_objective("total.f")
+    driver = GADriver(pop_size=n, max_gen=max_gen, vectorized=True, seed=seed,
+                      stall_generations=stall_generations, ftol=ftol, polish_method=polish,
+                      polish_maxiter=polish_maxiter, disp=False)
+    start = {f"design.{name}": np.array([[float(np.clip(setup.reference_values[name],
+                                                        *setup.bounds[name]))]])
+             for name in setup.local}
+    for axle in setup.axles:
+        d = len(setup.suspensions[axle].design_points())
+        start[f"design.u_{axle}"] = np.zeros((1, d * 3))
+        start[f"design.bushings_{axle}"] = np.ones(
+            (1, len(setup.axle_specs[axle]["compliance"].free_links)))
+    driver.options["initial_population"] = start
+    prob = om.Problem(model, driver=driver, reports=False)
+    if folder is not None:
+        driver.add_recorder(om.SqliteRecorder(str(folder.path("cases.sql"))))
+    with _quiet_unitless():
+        prob.setup()
+        prob.final_setup()
+    return prob
+
+
+def budget_settings(evaluations: int, pop_size: int, n_var: int, polish: str | None
+                    ) -> tuple[int, int]:
+    """Split an evaluation budget into GA generations and polish iterations.
+
+    Four fifths go to the GA (``max_gen = 0.8 E / pop``); the rest to the polish, whose
+    iteration costs about ``n_var + 2`` evaluations (one forward-difference gradient in one
+    population run, plus the line search).
+    """
+    if polish is None:
+        return max(1, evaluations // pop_size), 1
+    max_gen = max(1, int(0.8 * evaluations) // pop_size)
+    rest = max(0, evaluations - max_gen * pop_size)
+    return max_gen, max(1, rest // (n_var + 2))
+
+
+def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any], *,
+                   seed: int, progress: Callable[[str], Any] = print, folder: Any = None,
+                   base_dir: str | Path = ".", evaluations: int | None = None
+                   ) -> dict[str, Any]:
+    """Run the all-in-one vehicle design; return every level's design (JSON-serializable).
+
+    Parameters
+    ----------
+    study_section : mapping
+        The ``design`` section (expanded or raw); its ``all_in_one`` subsection sets the GA.
+    objective : mapping
+        As for :func:`~mdo_handling.vehicle_design.run_vehicle_design`.
+    seed : int
+        GA seed.
+    evaluations : int, optional
+        Evaluation budget (overrides ``all_in_one.evaluations``); split by
+        :func:`budget_settings`.
+
+    Returns
+    -------
+    dict
+        The keys of :func:`~mdo_handling.vehicle_design.run_vehicle_design` that apply
+        (``method = "all_in_one"``, ``converged`` = the GA finished with a feasible design,
+        ``model_evaluations``, ``reference``, ``level1`` (= ``final``), ``level2`` with the
+        hardpoints, bushings and their coefficients, ``final``, ``units``), plus ``ga``
+        (generations, stop reason, polish).
+    """
+    t0 = time.perf_counter()
+    section = (dict(study_section) if "ga" in study_section and "atc" in study_section
+               else expand_section(study_section, base_dir))
+    setup = VehicleDesignSetup(section, objective)
+    aio = section["all_in_one"]
+    polish = None if aio["polish"] == "none" else aio["polish"]
+    pop = int(aio["pop_size"])
+    budget = evaluations if evaluations is not None else aio["evaluations"]
+    n_var = len(setup.local) + sum(
+        3 * len(setup.suspensions[a].design_points())
+        + len(setup.axle_specs[a]["compliance"].free_links) for a in setup.axles)
+    if budget:
+        max_gen, polish_maxiter = budget_settings(int(budget), pop, n_var, polish)
+    else:
+        max_gen, polish_maxiter = int(aio["max_generations"]), int(aio["polish_maxiter"])
+    progress(f"all-in-one vehicle design: {n_var} variables ({len(setup.local)} free "
+             f"level-1 variables, knuckle points and bushings of "
+             f"{', '.join(setup.axles) or 'no axle'}), population {pop}, {max_gen} "
+             f"generations, polish {polish or 'none'} ({polish_maxiter} iterations)")
+    prob = all_in_one_problem(setup, pop, seed, max_gen, polish, polish_maxiter,
+                              int(aio["stall_generations"]), float(aio["function_tolerance"]),
+                              folder=folder)
+    with _quiet_unitless():
+        prob.run_driver()
+    ga = prob.driver.ga_result
+    best = {k: np.asarray(v)[0] for k, v in ga.best_design.items()}
+    prob.cleanup()
+    local = {n: float(np.ravel(best[f"design.{n}"])[0]) for n in setup.local}
+    axles = {a: (np.reshape(best[f"design.u_{a}"], (-1, 3)),
+                 np.ravel(best[f"design.bushings_{a}"])) for a in setup.axles}
+    blocks = result_blocks(setup, local, axles)
+    polished = ga.polish or {}
+    evaluations_used = int(ga.n_evaluations) + int(polished.get("n_evaluations", 0) or 0)
+    comps = setup.penalty_comps()
+    return {
+        "method": "all_in_one", "converged": bool(ga.feasible), "stop_reason": ga.stop_reason,
+        "iterations": int(ga.n_generations), "model_evaluations": evaluations_used,
+        "subproblem_solves": 1,
+        "infeasible_evaluations": int(sum(c.infeasible_total for c in comps)),
+        "wall_time_s": time.perf_counter() - t0, "seeds": {"base": int(seed)},
+        "ga": {"pop_size": pop, "generations": int(ga.n_generations),
+               "stop_reason": ga.stop_reason, "polish": polished or None,
+               "feasible": bool(ga.feasible)},
+        **blocks,
+        "objective": dict(objective),
+        "free_variables": list(setup.free), "cascaded_variables": list(setup.cascaded),
+        "bounds": {n: list(setup.bounds[n]) for n in setup.free},
+        "widened_bounds": setup.widened_bounds,
+        "history": [],
+    }
