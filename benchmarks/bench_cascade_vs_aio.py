@@ -56,29 +56,10 @@ def concept_objectives(study: Any) -> dict[str, dict[str, Any]]:
     return objectives_of(study, ref)
 
 
-def moves(res: dict[str, Any]) -> dict[str, float]:
-    """Largest hardpoint move (mm), bushing change and coefficient change (%) of a design."""
-    hp, bush, coef = 0.0, 0.0, 0.0
-    ref = res["reference"]
-    for axle, lv in res["level2"].items():
-        for p, xyz in lv["hardpoints"].items():
-            r = ref["hardpoints"][axle][p]
-            hp = max(hp, max(abs(a - b) for a, b in zip(xyz, r, strict=True)))
-        for link, k in lv["bushings"].items():
-            k0 = ref["bushings"][axle][link]
-            if k0 < 1e8:
-                bush = max(bush, abs(k / k0 - 1.0) * 100.0)
-        for i, val in lv["responses"].items():
-            r0 = ref["component_responses"][axle][i]
-            if r0 != 0.0:
-                coef = max(coef, abs(val / r0 - 1.0) * 100.0)
-    return {"hardpoint_mm": hp, "bushing_pct": bush, "coefficient_pct": coef}
-
-
 def run_concept(study: Any, name: str, objective: dict[str, Any], seed: int,
                 aio_seeds: tuple[int, int]) -> dict[str, Any]:
     """Cascade, two all-in-one seeds and level 1 alone for one concept."""
-    from mdo_handling.vehicle_all_in_one import run_all_in_one
+    from mdo_handling.vehicle_all_in_one import component_moves, run_all_in_one
     from mdo_handling.vehicle_design import run_vehicle_design
 
     quiet = lambda _m: None  # noqa: E731
@@ -105,7 +86,7 @@ def run_concept(study: Any, name: str, objective: dict[str, Any], seed: int,
         "converged": bool(cascade["converged"]),
         "max_gap": float(cascade["consistency"]["max_rel"]),
         "iterations": int(cascade["iterations"]),
-        "moves_cascade": moves(cascade), "moves_aio": moves(best_aio),
+        "moves_cascade": component_moves(cascade), "moves_aio": component_moves(best_aio),
         "attributes": {"cascade": cascade["final"]["attributes"],
                        "aio": best_aio["final"]["attributes"]},
         "wall_time_s": time.perf_counter() - t,
@@ -139,8 +120,8 @@ def main() -> None:
         o, mc, ma = r["objective"], r["moves_cascade"], r["moves_aio"]
         a, b = (o[f"aio_{s}"] for s in args.aio_seeds)
         print(f"{name:12s} {r['evaluations']:6d} {o['cascade']:.4g}  {a:.4g}  {b:.4g}  "
-              f"{o['level1_only']:.4g}  {r['ratio_to_aio']:.2f}  {str(r['within']):5s}  "
-              f"{str(r['converged']):5s} {100 * r['max_gap']:.2f} {r['iterations']:3d}  "
+              f"{o['level1_only']:.4g}  {r['ratio_to_aio']:.2f}  {r['within']!s:5s}  "
+              f"{r['converged']!s:5s} {100 * r['max_gap']:.2f} {r['iterations']:3d}  "
               f"{mc['hardpoint_mm']:.1f}/{ma['hardpoint_mm']:.1f}  "
               f"{mc['bushing_pct']:.0f}/{ma['bushing_pct']:.0f}  "
               f"{mc['coefficient_pct']:.0f}/{ma['coefficient_pct']:.0f}", flush=True)

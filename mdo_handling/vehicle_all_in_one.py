@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 import openmdao.api as om
 
+from mdo_handling.study.design_section import _is_expanded
 from mdo_handling.vehicle_design import (
     VehicleDesignSetup,
     _quiet_unitless,
@@ -140,19 +141,20 @@ def all_in_one_problem(setup: VehicleDesignSetup, pop_size: int, seed: int, max_
     return prob
 
 
-def budget_settings(evaluations: int, pop_size: int, n_var: int, polish: str | None
-                    ) -> tuple[int, int]:
-    """Split an evaluation budget into GA generations and polish iterations.
+def budget_settings(evaluations: int, pop_size: int, polish: str | None) -> tuple[int, int]:
+    """Split a budget of model evaluations into GA generations and polish iterations.
 
-    Four fifths go to the GA (``max_gen = 0.8 E / pop``); the rest to the polish, whose
-    iteration costs about ``n_var + 2`` evaluations (one forward-difference gradient in one
-    population run, plus the line search).
+    Evaluations count population rows computed, as the ATC's do (a model run of a
+    population of ``pop_size`` costs ``pop_size`` evaluations, also when the polish's line
+    search uses only one of its rows). Four fifths go to the GA
+    (``max_gen = 0.8 E / pop``), the rest to the polish, an iteration of which costs about
+    three model runs (one forward-difference gradient in one run, two line-search runs).
     """
     if polish is None:
         return max(1, evaluations // pop_size), 1
     max_gen = max(1, int(0.8 * evaluations) // pop_size)
     rest = max(0, evaluations - max_gen * pop_size)
-    return max_gen, max(1, rest // (n_var + 2))
+    return max_gen, max(1, rest // (3 * pop_size))
 
 
 def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any], *,
@@ -178,12 +180,13 @@ def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any
     dict
         The keys of :func:`~mdo_handling.vehicle_design.run_vehicle_design` that apply
         (``method = "all_in_one"``, ``converged`` = the GA finished with a feasible design,
-        ``model_evaluations``, ``reference``, ``level1`` (= ``final``), ``level2`` with the
-        hardpoints, bushings and their coefficients, ``final``, ``units``), plus ``ga``
-        (generations, stop reason, polish).
+        ``model_evaluations`` (population rows computed, as the ATC counts them),
+        ``designs_evaluated`` (rows asked for), ``reference``, ``level1`` (= ``final``),
+        ``level2`` with the hardpoints, bushings and their coefficients, ``final``,
+        ``units``), plus ``ga`` (generations, stop reason, polish).
     """
     t0 = time.perf_counter()
-    section = (dict(study_section) if "ga" in study_section and "atc" in study_section
+    section = (dict(study_section) if _is_expanded(study_section)
                else expand_section(study_section, base_dir))
     setup = VehicleDesignSetup(section, objective)
     aio = section["all_in_one"]
@@ -194,7 +197,7 @@ def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any
         3 * len(setup.suspensions[a].design_points())
         + len(setup.axle_specs[a]["compliance"].free_links) for a in setup.axles)
     if budget:
-        max_gen, polish_maxiter = budget_settings(int(budget), pop, n_var, polish)
+        max_gen, polish_maxiter = budget_settings(int(budget), pop, polish)
     else:
         max_gen, polish_maxiter = int(aio["max_generations"]), int(aio["polish_maxiter"])
     progress(f"all-in-one vehicle design: {n_var} variables ({len(setup.local)} free "
@@ -214,11 +217,12 @@ def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any
                  np.ravel(best[f"design.bushings_{a}"])) for a in setup.axles}
     blocks = result_blocks(setup, local, axles)
     polished = ga.polish or {}
-    evaluations_used = int(ga.n_evaluations) + int(polished.get("n_evaluations", 0) or 0)
     comps = setup.penalty_comps()
     return {
         "method": "all_in_one", "converged": bool(ga.feasible), "stop_reason": ga.stop_reason,
-        "iterations": int(ga.n_generations), "model_evaluations": evaluations_used,
+        "iterations": int(ga.n_generations),
+        "model_evaluations": int(ga.n_model_runs) * pop,
+        "designs_evaluated": int(ga.n_evaluations),
         "subproblem_solves": 1,
         "infeasible_evaluations": int(sum(c.infeasible_total for c in comps)),
         "wall_time_s": time.perf_counter() - t0, "seeds": {"base": int(seed)},
@@ -226,9 +230,77 @@ def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any
                "stop_reason": ga.stop_reason, "polish": polished or None,
                "feasible": bool(ga.feasible)},
         **blocks,
+        "level1": {k: blocks["final"][k] for k in ("variables", "objective", "metrics",
+                                                    "attributes")},
+        # one physical design: the coefficients are the components', no target/response gap
+        "consistency": {"max_abs": 0.0, "max_rel": 0.0, "per_variable": {}, "scale": {}},
         "objective": dict(objective),
         "free_variables": list(setup.free), "cascaded_variables": list(setup.cascaded),
         "bounds": {n: list(setup.bounds[n]) for n in setup.free},
         "widened_bounds": setup.widened_bounds,
         "history": [],
     }
+
+
+def component_moves(result: Mapping[str, Any]) -> dict[str, Any]:
+    """How far a design's component level moved from the reference components.
+
+    Returns the largest hardpoint move (mm) with its point, the largest bushing change (%)
+    with its link (rigid links left out) and the largest coefficient change (%) with its
+    id, over every redesigned axle.
+    """
+    ref = result["reference"]
+    hp, bush, coef = (0.0, ""), (0.0, ""), (0.0, "")
+    for axle, lv in result["level2"].items():
+        for point, xyz in lv["hardpoints"].items():
+            move = float(np.linalg.norm(np.subtract(xyz, ref["hardpoints"][axle][point])))
+            hp = max(hp, (move, f"{axle} {point}"))
+        for link, k in lv["bushings"].items():
+            k0 = ref["bushings"][axle][link]
+            if k0 < 1e8:
+                bush = max(bush, (abs(k / k0 - 1.0) * 100.0, f"{axle} {link}"))
+        for i, val in lv["responses"].items():
+            r0 = ref["component_responses"][axle][i]
+            if r0 != 0.0:
+                coef = max(coef, (abs(val / r0 - 1.0) * 100.0, i))
+    return {"hardpoint_mm": hp[0], "hardpoint": hp[1], "bushing_pct": bush[0],
+            "bushing": bush[1], "coefficient_pct": coef[0], "coefficient": coef[1]}
+
+
+def yardstick_seed(seed: int) -> int:
+    """Seed of the all-in-one comparison run of a design run with ``seed`` (independent)."""
+    return int(np.random.SeedSequence([seed, 13]).generate_state(1)[0])
+
+
+def run_design(study_section: Mapping[str, Any], objective: Mapping[str, Any], *,
+               seed: int, progress: Callable[[str], Any] = print, folder: Any = None,
+               base_dir: str | Path = ".") -> dict[str, Any]:
+    """Run the vehicle design; with ``all_in_one.compare`` also its all-in-one yardstick.
+
+    The design runs with ``design.method`` (:func:`~mdo_handling.vehicle_design.
+    run_vehicle_design`). With ``design.all_in_one.compare: true`` and the cascade as the
+    method, the all-in-one optimization of the same objective then runs with the cascade's
+    number of model evaluations (its own seed, :func:`yardstick_seed`), and the result gets
+    ``all_in_one``: its objective, attributes, metrics, variables, component level
+    (``level2``), evaluations, wall time and :func:`component_moves`, and ``moves`` (the
+    cascade's component moves), for the side-by-side table of the report.
+    """
+    from mdo_handling.vehicle_design import run_vehicle_design
+
+    section = (dict(study_section) if _is_expanded(study_section)
+               else expand_section(study_section, base_dir))
+    res = run_vehicle_design(section, objective, seed=seed, progress=progress, folder=folder)
+    res["moves"] = component_moves(res)
+    if section["method"] != "atc" or not section["all_in_one"]["compare"]:
+        return res
+    progress(f"all-in-one yardstick with the cascade's {res['model_evaluations']} "
+             "evaluations")
+    aio = run_all_in_one(section, objective, seed=yardstick_seed(seed), progress=progress,
+                         evaluations=int(res["model_evaluations"]))
+    res["all_in_one"] = {
+        "seed": yardstick_seed(seed), "model_evaluations": aio["model_evaluations"],
+        "wall_time_s": aio["wall_time_s"], "converged": aio["converged"],
+        "final": aio["final"], "level2": aio["level2"], "ga": aio["ga"],
+        "moves": component_moves(aio),
+    }
+    return res

@@ -504,7 +504,7 @@ class VehicleDesignSetup:
         for key in ("scheme", "order", "max_iter", "inner_max_iter", "inner_tol",
                     "tol_consistency", "tol_change", "tol_multiplier", "tol_dual",
                     "tol_objective", "patience", "initial_weight", "beta", "gamma", "w_max",
-                    "seed"):
+                    "weight_step", "seed"):
             driver.options[key] = base.options[key]
         driver.options["subsolver"] = top
         driver.options["element_subsolvers"] = {

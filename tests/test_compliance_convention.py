@@ -9,6 +9,8 @@ steer and camber of the two wheels must equal what the vehicle model's understee
 same for the axle's aligning moment.
 """
 
+from pathlib import Path
+
 import numpy as np
 import openmdao.api as om
 import pytest
@@ -23,7 +25,6 @@ from components.vehicle_metrics.tire_axle import axle_characteristics
 from mdo_handling.vehicle import load_vehicle
 from plugins.suspensions.double_wishbone import DoubleWishbone
 from plugins.suspensions.five_link import FiveLink
-from pathlib import Path
 
 VEHICLE = Path(__file__).resolve().parents[1] / "studies" / "vehicles" / "rwd_coupe_reference.yaml"
 G = 9.80665

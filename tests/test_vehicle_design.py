@@ -19,7 +19,7 @@ import pytest
 from openmdao.utils.assert_utils import assert_check_partials
 from openmdao.utils.units import convert_units
 
-from components.suspension_compliance import analyze_compliance
+from components.suspension_compliance import analyze_compliance, axle_coefficients
 from components.vehicle_metrics.model import evaluate
 from components.vehicle_metrics.parameters import DESIGN_INPUTS
 from mdo_handling import registry
@@ -179,10 +179,11 @@ def test_reference_components_match_an_independent_analysis(both_axles):
         assert got[f"roll_camber_{axle}"] == pytest.approx(kin["roll_camber"][0], rel=1e-9)
         assert got[f"roll_center_height_{axle}"] == pytest.approx(
             kin["roll_center_height"][0] * 1e3, rel=1e-9)
+        # the coefficients are per axle load: half the one-wheel compliance
         assert got[f"lat_force_compliance_steer_{axle}"] == pytest.approx(
-            comp["lat_force_compliance_steer"][0] * deg, rel=1e-9)
+            0.5 * comp["lat_force_compliance_steer"][0] * deg, rel=1e-9)
         assert got[f"aligning_torque_compliance_steer_{axle}"] == pytest.approx(
-            comp["aligning_torque_compliance_steer"][0] * deg, rel=1e-9)
+            0.5 * comp["aligning_torque_compliance_steer"][0] * deg, rel=1e-9)
 
 
 def test_compliance_element_uses_the_vehicles_tire_stiffness(both_axles):
@@ -205,7 +206,8 @@ def test_compliance_element_uses_the_vehicles_tire_stiffness(both_axles):
         comp, status, _ = analyze_compliance(susp, P, links[None] * 1e3,
                                              np.array([spring * 1e3]), np.array([tire * 1e3]))
         assert status[0] == 0
-        assert got[0] == pytest.approx(comp["lat_force_camber_compliance"][0] * deg, rel=1e-9)
+        assert got[0] == pytest.approx(0.5 * comp["lat_force_camber_compliance"][0] * deg,
+                                       rel=1e-9)
     soft = analyze_compliance(susp, P, links[None] * 1e3, np.array([spring * 1e3]),
                               np.array([120e3]))[0]["lat_force_camber_compliance"][0]
     stiff = analyze_compliance(susp, P, links[None] * 1e3, np.array([spring * 1e3]),
@@ -302,9 +304,10 @@ def direct_final_metrics(result: dict) -> dict[str, float]:
         kin = susp.kinematics(P, np.array([0.0]), axle, np.array([0.0])).values
         links = np.array([[lv["bushings"][n] for n in susp.link_names()]]) * 1e3
         _, spring, tire = susp.reference_stiffness()
-        comp, status, _ = analyze_compliance(susp, P, links, np.array([spring * 1e3]),
-                                             np.array([tire * 1e3]))
+        wheel, status, _ = analyze_compliance(susp, P, links, np.array([spring * 1e3]),
+                                              np.array([tire * 1e3]))
         assert status[0] == 0
+        comp = axle_coefficients(wheel)  # per axle load: half the one-wheel values
         values = {f"roll_camber_{axle}": kin["roll_camber"][0],
                   f"roll_steer_{axle}": kin["roll_steer"][0],
                   f"roll_center_height_{axle}": kin["roll_center_height"][0],

@@ -139,6 +139,7 @@ class ATCDriver(Driver):
         self.atc_result = ATCResult()
         self._subproblems: dict[str, ElementSubproblem] = {}
         self._case_msg = ""
+        self._initial_weight_max = 1.0
         # The whole model holds one design: record every output (consistency, multipliers,
         # weights and responses, not only the design variables and the objective).
         self.recording_options["includes"] = ["*"]
@@ -184,6 +185,13 @@ class ATCDriver(Driver):
         opt.declare("gamma", default=0.5, types=float, lower=0.0, upper=1.0,
                     desc="weights grow where |c| > gamma |c_previous|")
         opt.declare("w_max", default=1e3, types=float, lower=0.0, desc="cap on the weights")
+        opt.declare("weight_step", default=None, types=(float, type(None)), lower=1e-12,
+                    desc="None: every initial weight is initial_weight. A number d: the "
+                    "initial weights of a target that enters its element's objective are "
+                    "sqrt(|df/dt| / (2 d)), so that its first penalized step is about d "
+                    "(forward differences at the start; Michalek & Papalambros 2005 set the "
+                    "weights from the objective's sensitivity); the element's coordination-"
+                    "only targets get the geometric mean of those weights")
         opt.declare("seed", default=0, types=int, desc="base seed of the sub-problem RNGs")
         opt.declare("run_folder", default=None, types=(str, Path, type(None)),
                     desc="folder for history.csv and atc_solves.csv")
@@ -238,7 +246,7 @@ class ATCDriver(Driver):
             if name in ("multiplier", "dual") and self.subsolver.stochastic:
                 # a stochastic solver's tolerances derive from its noise floor in c and in
                 # t_k - t_(k-1) (at unit weights); both criteria carry the factor 2 w o w
-                tol *= max(1.0, self.options["initial_weight"] ** 2)
+                tol *= max(1.0, self._initial_weight_max ** 2)
             return tol
         if value is None:
             if name in ("consistency", "change"):
@@ -296,6 +304,71 @@ class ATCDriver(Driver):
     def _log(self, text: str) -> None:
         if self.options["progress"]:
             print(text, file=sys.stderr)
+
+    # -- initial weights from the objective's sensitivity ------------------------------------
+    def _sensitivity_weights(self, design, responses, w):
+        """Initial weights ``sqrt(|df/dt| / (2 d))`` of targets that enter an objective.
+
+        ``df/dt`` is the forward difference of the element's own objective with respect to
+        each entry of its analysis targets at the start (one population run per element,
+        step ``1e-4 max(1, |t|)``); entries whose sensitivity is below 1 % of the element's
+        largest get that 1 % (a target the objective ignores still needs a weight). The
+        element's coordination-only targets get the geometric mean of its weights. Weights
+        are capped at ``w_max``.
+        """
+        h, opt = self.hierarchy, self.options
+        d = opt["weight_step"]
+        w = {k: v.copy() for k, v in w.items()}
+        for el in h.elements:
+            analysis = [t for t in el.targets if t.path is not None]
+            if el.objective is None or not analysis:
+                continue
+            n = sum(t.size for t in analysis)
+            sp = ElementSubproblem(h, el, n + 1, Driver(), free=())
+            zeros = {lk.name: np.zeros_like(v) for lk, v in (
+                (lk, w[lk.name]) for lk in (*h.links_to_parent(el.name),
+                                            *h.links_to_children(el.name)))}
+            parent_t = {lk.name: design[lk.parent][lk.target]
+                        for lk in h.links_to_parent(el.name)}
+            sp.set_coordination(parent_t, responses, zeros, zeros)
+            sp.set_design(design[el.name])
+            row, steps = 1, {}
+            for t in analysis:
+                base = design[el.name][t.name]
+                values = np.broadcast_to(base, (n + 1, *t.dims)).copy()
+                flat = values.reshape(n + 1, -1)
+                step = 1e-4 * np.maximum(1.0, np.abs(base.ravel()))
+                upper = np.ravel(t.array(t.upper))
+                step = np.where(base.ravel() + step > upper, -step, step)
+                for j in range(t.size):
+                    flat[row + j, j] += step[j]
+                steps[t.name] = (row, step)
+                row += t.size
+                sp.problem.set_val(f"element.design.{t.name}", values, units=t.units)
+            sp.problem.run_model()
+            f0 = sp.objective(0)[0]
+            sens = {}
+            for t in analysis:
+                first, step = steps[t.name]
+                g = np.array([(sp.objective(first + j)[0] - f0) / step[j]
+                              for j in range(t.size)])
+                sens[t.name] = np.abs(g).reshape(t.dims)
+            top = max(float(np.max(g)) for g in sens.values())
+            auto = {}
+            for t in analysis:
+                g = np.maximum(sens[t.name], 0.01 * top) if top > 0.0 else np.ones(t.dims)
+                auto[t.name] = np.minimum(np.sqrt(g / (2.0 * d)), opt["w_max"])
+            mean = float(np.exp(np.mean(np.log(np.concatenate(
+                [np.ravel(a) for a in auto.values()])))))
+            for lk in h.links_to_children(el.name):
+                target = el.variable(lk.target)
+                w[lk.name] = (auto[target.name].copy() if target.name in auto
+                              else np.full(target.dims, min(mean, opt["w_max"])))
+            self._log(f"ATC initial weights of {el.name!r} from the objective's sensitivity "
+                      f"(step {d:g}): {min(float(np.min(a)) for a in auto.values()):.3g} to "
+                      f"{max(float(np.max(a)) for a in auto.values()):.3g}, coordination "
+                      f"targets {mean:.3g}")
+        return w
 
     # -- whole-model evaluation --------------------------------------------------------------
     def _evaluate_model(self, design: dict[str, dict[str, np.ndarray]],
@@ -430,12 +503,16 @@ class ATCDriver(Driver):
         v = {lk.name: np.zeros(h[lk.parent].variable(lk.target).dims) for lk in h.links}
         w = {lk.name: np.full(h[lk.parent].variable(lk.target).dims, opt["initial_weight"])
              for lk in h.links}
+        self._initial_weight_max = opt["initial_weight"]
 
         self._evaluate_model(design, v, w, json.dumps({"iteration": 0, "solves": 0,
                                                        "evaluations": 0,
                                                        "gradient_evaluations": 0}))
         responses = self._model_responses()
         self._check_finite("initial design", responses)
+        if opt["weight_step"] is not None:
+            w = self._sensitivity_weights(design, responses, w)
+            self._initial_weight_max = max(float(np.max(x)) for x in w.values()) if w else 1.0
         f_prev = self._model_objective()
         f_scale = abs(f_prev)
 

@@ -70,6 +70,11 @@ SECTION = s.section({
     "gamma": s.number("Weights grow where |c| > gamma |c_previous|.", default=0.5,
                       minimum=0.0, maximum=1.0),
     "w_max": s.number("Cap on the weights.", default=1e3, minimum=0.0),
+    "weight_step": s.number("Initial weights from the objective's sensitivity: the weight "
+                            "of a target entry that enters its element's objective is "
+                            "sqrt(|df/dt| / (2 step)), so its first penalized step is about "
+                            "'step' (absent: every weight starts at initial_weight).",
+                            default=None, minimum=1e-12),
     "subsolver": SUBSOLVER_SECTION,
 }, "Analytical target cascading: coordination and sub-problem solver (docs/atc.md).")
 
@@ -77,7 +82,7 @@ SHARED_SECTIONS.setdefault("atc", SECTION)
 
 _DRIVER_KEYS = ("scheme", "order", "max_iter", "inner_max_iter", "inner_tol",
                 "tol_consistency", "tol_change", "tol_multiplier", "tol_dual",
-                "tol_objective", "initial_weight", "beta", "gamma", "w_max")
+                "tol_objective", "initial_weight", "beta", "gamma", "w_max", "weight_step")
 
 
 def subsolver_from_settings(settings: Mapping[str, Any]) -> SubSolver:
@@ -115,6 +120,8 @@ def driver_from_settings(settings: Mapping[str, Any], seed: int = 0,
     for key in ("max_iter", "inner_max_iter"):
         options[key] = int(options[key])
     for key in set(_DRIVER_KEYS) - {"scheme", "order", "max_iter", "inner_max_iter"}:
+        if options[key] is None and key == "weight_step":
+            continue
         absent = options[key] is None and key.startswith("tol_")
         options[key] = "auto" if absent else float(options[key])
     return ATCDriver(subsolver=subsolver_from_settings(settings["subsolver"]), seed=int(seed),

@@ -402,7 +402,11 @@ def write_concept_report(folder: Any, concepts: Mapping[str, Mapping[str, Any]],
             f"\nBushings (`tables/{s}_bushings.md`):\n",
             markdown_table(["axle", "link", "reference (N/mm)", f"{name} (N/mm)", "% change"],
                            b_rows, 4) if b_rows else "(no redesigned axle)\n",
-            f"\nHardpoints: `tables/{s}_hardpoints.md`.\n",
+            f"\nHardpoints that moved more than 0.5 mm (`tables/{s}_hardpoints.md`):\n",
+            markdown_table(["axle", "point", "shift (mm)"],
+                           [[r[0], r[1], r[-1]] for r in sorted(h_rows, key=lambda r: -r[-1])
+                            if r[-1] > 0.5], 1)
+            if any(r[-1] > 0.5 for r in h_rows) else "(none)\n",
         ]
 
     series = {"reference": _reference(concepts)["attributes"]}
@@ -439,6 +443,12 @@ def write_concept_report(folder: Any, concepts: Mapping[str, Mapping[str, Any]],
     if comparison:
         tables += ["published_metrics", "published_agreement"]
         lines.append(comparison)
+    from mdo_handling.reporting.method_comparison import comparison_section
+
+    comparison_md = comparison_section(folder, concepts)
+    if comparison_md:
+        tables.append("cascade_vs_all_in_one")
+    lines += comparison_md
     lines += [
         "\n## Metrics of every concept beside the reference\n",
         markdown_table(m_headers, m_rows, 3),

@@ -129,13 +129,13 @@ def load_table17(file: str | Path | None) -> dict[str, Any] | None:
 
 def run(study, folder, progress) -> dict[str, Any]:
     """Run the vehicle ATC with the benchmark-matching objective."""
-    from mdo_handling.vehicle_design import run_vehicle_design
+    from mdo_handling.vehicle_all_in_one import run_design
 
     objective = objective_of(study)
     published = load_table17(study.section["published"])
     progress(f"benchmark matching: {len(objective['metrics'])} metrics of "
              f"{objective['benchmark_name'] or 'the benchmark'}")
-    results = run_vehicle_design(
+    results = run_design(
         study.data["design"], {k: objective[k] for k in ("kind", "metrics", "weights")},
         seed=study.seed, progress=progress, folder=folder)
     results["benchmark"] = {"name": objective["benchmark_name"],
@@ -373,6 +373,9 @@ def report(folder, results: dict[str, Any]) -> None:
                   f"![{axle} bump curves](figures/{axle}_"
                   f"{results['level2'][axle]['suspension']}_bump_curves.png)\n"]
     lines += ["\n## Consistency of the final design\n", markdown_table(c_head, c_rows, 4)]
+    from mdo_handling.reporting.method_comparison import comparison_section
+
+    lines += comparison_section(folder, {"vehicle B": results})
     if a3[0] is not None:
         lines += ["\n## Tire\n",
                   f"Cornering stiffness at 3.6 kN: original {c_ref:.0f} N/deg, optimized "

@@ -1,7 +1,9 @@
 """Run one ATC vehicle design per concept and keep what finished (case studies 1 and 2).
 
 Each concept (a brand, a trade-off weight set) is one call of
-:func:`mdo_handling.vehicle_design.run_vehicle_design` on the study's shared ``design``
+:func:`mdo_handling.vehicle_all_in_one.run_design` (the study's ``design.method``, and the
+all-in-one yardstick when ``design.all_in_one.compare`` asks for it) on the study's shared
+``design``
 section with its own objective and its own seed. As each concept finishes, its result is
 written to ``concepts/<slug>.json`` (atomically) and ``status.json`` records the step, so a
 run interrupted between concepts (Ctrl-C) leaves the finished concepts readable and says
@@ -68,7 +70,7 @@ def run_concepts(study: Any, folder: Any, progress: Callable[[str], None],
     """
     from mdo_handling.reporting.concepts import slug
     from mdo_handling.runfolder import RunFolder
-    from mdo_handling.vehicle_design import run_vehicle_design
+    from mdo_handling.vehicle_all_in_one import run_design
 
     names = list(objectives)
     slugs = [slug(n) for n in names]
@@ -83,8 +85,8 @@ def run_concepts(study: Any, folder: Any, progress: Callable[[str], None],
         def tagged(message: str, name: str = name) -> None:
             progress(f"{name}: {message}")
 
-        res = run_vehicle_design(study.data["design"], dict(objectives[name]),
-                                 seed=seeds[name], progress=tagged, folder=sub)
+        res = run_design(study.data["design"], dict(objectives[name]), seed=seeds[name],
+                         progress=tagged, folder=sub)
         folder.write_json(f"concepts/{s}.json", {"name": name, "seed": seeds[name],
                                                  "objective": objectives[name],
                                                  "result": res})

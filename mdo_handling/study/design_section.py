@@ -93,7 +93,10 @@ ALL_IN_ONE_SECTION = s.section({
                                 default=40, minimum=1),
     "evaluations": s.integer("Evaluation budget (0: none); four fifths to the GA, the rest "
                              "to the polish.", default=0, minimum=0),
-}, "The all-in-one optimization (design.method: all_in_one).")
+    "compare": s.boolean("With method 'atc': also run the all-in-one optimization with the "
+                         "cascade's number of model evaluations and report both side by "
+                         "side (the cascade's yardstick; doubles the cost).", default=False),
+}, "The all-in-one optimization (design.method: all_in_one; the cascade's yardstick).")
 
 DESIGN_SECTION = s.section({
     "method": s.string(
