@@ -5,6 +5,9 @@ Usage::
     python tools/fit_reference_hardpoints.py          # print the fit and the differences
     python tools/fit_reference_hardpoints.py --write  # also rewrite the plugin modules
     python tools/fit_reference_hardpoints.py --compliance  # also fit the compliances
+    python tools/fit_reference_hardpoints.py --joint  # joint fit with packaging constraints
+    python tools/fit_reference_hardpoints.py --joint --write  # ... and adopt it where it
+                                                              # meets Table 10 within 5 %
 
 Procedure
 ---------
@@ -24,7 +27,15 @@ Procedure
    lateral coordinates (``EXTRA``) to Table 10's three compliances with the bushings of
    Tables 11 and 20: this shows that the component level can reach them, at the price of
    a less conventional layout (moves of up to ~140 mm from the start layout).
-5. Main-spring stiffness along its line: Table 10's wheel rate divided by the squared
+5. ``--joint`` (``tools/joint_reference_fit.py``): hardpoints AND bushings together, from
+   the kinematic reference, to Table 10's kinematics (held exactly) and its three AXLE
+   compliances, with every point in its packaging box, the body-side points within
+   ±30 mm, no joint inside the 205/45 R17 wheel and tyre, bushings within [0.2, 4] x
+   the reference and the tie rod rigid. Then the smallest change from the reference that
+   keeps each compliance within max(1 %, best + 0.25 %). An axle is written (points,
+   spring, bushings) only with ``--write`` and only if every coefficient is within
+   :data:`ADOPT_TOLERANCE` of Table 10.
+6. Main-spring stiffness along its line: Table 10's wheel rate divided by the squared
    installation ratio (spring length change per wheel travel, from the bump twist), so
    that the spring gives the catalogue wheel rate.
 """
@@ -39,12 +50,17 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from components.geometry import plucker_lines
-from components.suspension_compliance import analyze_compliance
+from components.suspension_compliance import AXLE_LOAD_SHARE, analyze_compliance
 from components.suspension_kinematics import analyze_kinematics
 from components.suspension_linkage import bump_twist
 from mdo_handling.variables import DESIGN_VARIABLES as DV
 from plugins.suspensions.double_wishbone import DoubleWishbone
 from plugins.suspensions.five_link import FiveLink
+
+try:  # run as a script (tools/ on sys.path) or imported as tools.fit_reference_hardpoints
+    from joint_reference_fit import FEASIBLE, KINEMATIC_TOLERANCE, RIGID_LINK, JointFit
+except ModuleNotFoundError:
+    from tools.joint_reference_fit import FEASIBLE, KINEMATIC_TOLERANCE, RIGID_LINK, JointFit
 
 ROOT = Path(__file__).resolve().parents[1]
 TRAVEL = np.linspace(-0.08, 0.08, 17)
@@ -119,6 +135,12 @@ TARGETS = {
 STEERING = [("kingpin_inclination", "kingpin_inclination"), ("caster_angle", "caster_angle"),
             ("scrub_radius", "scrub_radius"), ("mechanical_trail", "mechanical_trail")]
 WHEEL_RATE = {"double_wishbone": "wheel_rate_front", "five_link": "wheel_rate_rear"}
+ADOPT_TOLERANCE = 0.05
+"""A joint fit is adopted as the reference only if every coefficient is this close."""
+EXACT = 1e-5
+"""Relative band of the kinematic coefficients in the joint fit ("exact")."""
+CHANGE_MARGIN = 0.0025
+"""Compliance band of the smallest-change step above the best fit's residual."""
 
 
 def si(var_id: str) -> float:
@@ -141,11 +163,16 @@ def place_ball_joints(points: dict) -> dict:
 
 
 def compliances(susp, P: np.ndarray) -> tuple[np.ndarray, int]:
-    """Return the three compliances (catalogue units) and the status of hardpoints P."""
+    """Return the three AXLE compliances (catalogue units) and the status of hardpoints P.
+
+    One wheel's response times :data:`AXLE_LOAD_SHARE` (components/suspension_compliance.py),
+    the convention of Table 10's subsystem level.
+    """
     links, spring, tire = susp.reference_stiffness()
     vals, status, _ = analyze_compliance(susp, P[None], links[None] * 1e3,
                                          np.array([spring * 1e3]), np.array([tire * 1e3]))
-    return np.array([np.rad2deg(vals[k][0]) for k in COMPLIANCES]), int(status[0])
+    return np.array([np.rad2deg(vals[k][0]) * AXLE_LOAD_SHARE for k in COMPLIANCES]), \
+        int(status[0])
 
 
 def fit(susp, with_compliance: bool = False) -> tuple[dict, dict]:
@@ -214,8 +241,9 @@ def report(susp, out) -> list[str]:
     return lines
 
 
-def write(susp, points: dict, spring: float) -> None:
-    """Rewrite the marked block of the plugin module."""
+def write(susp, points: dict, spring: float, links: dict | None = None,
+          links_comment: str = "") -> None:
+    """Rewrite the marked block of the plugin module (and its link stiffness, if given)."""
     path = ROOT / "plugins" / "suspensions" / f"{susp.id}.py"
     text = path.read_text()
     body = ["    reference_points_mm = {"]
@@ -224,7 +252,119 @@ def write(susp, points: dict, spring: float) -> None:
     pattern = r"(# REFERENCE-POINTS-BEGIN[^\n]*\n).*?(\n    # REFERENCE-POINTS-END)"
     text = re.sub(pattern, lambda m: m.group(1) + "\n".join(body) + m.group(2), text,
                   flags=re.S)
+    if links is not None:
+        block = [f"    # {line}" for line in links_comment.splitlines()]
+        block += ["    reference_link_stiffness = {"]
+        block += [f'        "{n}": {k!r},' for n, k in links.items()]
+        block += ["    }"]
+        pattern = r"(    #[^\n]*\n)+    reference_link_stiffness = \{.*?\n    \}"
+        text, count = re.subn(pattern, lambda m: "\n".join(block), text, count=1, flags=re.S)
+        if count != 1:
+            raise RuntimeError(f"{path}: no commented reference_link_stiffness block found")
     path.write_text(text)
+
+
+def joint_problem(susp) -> JointFit:
+    """Return the joint fit problem of a built-in type (its Table 10 kinematic targets)."""
+    kin = [(k, cid) for k, cid, _ in TARGETS[susp.id]]
+    if susp.axle == "front":
+        kin += STEERING
+    return JointFit(susp, kin, WHEEL_RATE[susp.id])
+
+
+def joint_fit(susp, n_random: int, seed: int) -> dict:
+    """Run the joint fit of one type: best fit, smallest change, reach of missed values."""
+    jf = joint_problem(susp)
+    best = jf.best(jf.fit_objective, n_random, seed, EXACT)
+    residual = jf.relative_residual(best.values)
+    band = np.maximum(0.01, np.abs(residual) + CHANGE_MARGIN)
+    adopted = jf.solve(jf.change_objective, best.x, EXACT, band)
+    if adopted.violation > FEASIBLE:
+        adopted = best
+    reach = {}  # the missed values: how far towards Table 10 can each go alone?
+    for j in np.flatnonzero(np.abs(residual) > 0.01):
+        sign = float(np.sign(-residual[j]))  # towards Table 10
+        reach[jf.comp_ids[j]] = jf.best(jf.reach_objective(j, sign), n_random, seed,
+                                        KINEMATIC_TOLERANCE)
+    P, _ = jf.design(adopted.x[None])
+    kin = analyze_kinematics(susp, P, TRAVEL)
+    return {"problem": jf, "best": best, "adopted": adopted, "reach": reach, "band": band,
+            "assembles": int(kin.status[0]) == 0, "reasons": kin.reasons[0]}
+
+
+def catalogue_units(cid: str) -> float:
+    """Return the factor from SI (rad, m) to the catalogue units of ``cid``."""
+    return {"deg": 180.0 / np.pi, "mm": 1e3}.get(DV[cid].units, 1.0)
+
+
+def percent(value: float, target: float) -> float:
+    """Return the relative residual in %."""
+    return (value - target) / abs(target) * 100.0
+
+
+def joint_report(susp, out: dict) -> tuple[list[str], bool]:
+    """Return the report lines of a joint fit and whether it may be adopted."""
+    jf, best, adopted = out["problem"], out["best"], out["adopted"]
+    ref = jf.value_and_jacobian(np.zeros_like(jf.lower))[0]
+    lines = [f"{susp.id} ({susp.axle}) joint fit; compliances: one wheel's response (wheel) "
+             f"and the cascaded AXLE coefficient = wheel x {AXLE_LOAD_SHARE}",
+             f"  {'coefficient':38s} {'Table 10':>10s} {'ref wheel':>10s} {'ref axle':>10s} "
+             f"{'ref %':>7s} {'fit wheel':>10s} {'fit axle':>10s} {'fit %':>7s}"]
+    for j, (_, cid) in enumerate(jf.kin):
+        f = catalogue_units(cid)
+        t, r0, r1 = (v * f for v in (jf.kin_target[j], ref["kin"][j], adopted.values["kin"][j]))
+        lines.append(f"  {cid:38s} {t:10.4g} {'':10s} {r0:10.4g} {percent(r0, t):+7.2f} "
+                     f"{'':10s} {r1:10.4g} {percent(r1, t):+7.2f}")
+    for j, cid in enumerate(jf.comp_ids):
+        t, w0, a0 = jf.comp_target[j], ref["wheel"][j], ref["axle"][j]
+        w1, a1 = adopted.values["wheel"][j], adopted.values["axle"][j]
+        lines.append(f"  {cid:38s} {t:10.3e} {w0:10.3e} {a0:10.3e} {percent(a0, t):+7.1f} "
+                     f"{w1:10.3e} {a1:10.3e} {percent(a1, t):+7.1f}")
+    d = jf.describe(adopted)
+    best_r = jf.relative_residual(best.values) * 100
+    lines += [
+        f"  best fit (kinematics to {EXACT:.0e}): compliance residuals "
+        f"{np.array2string(best_r, precision=2)} %; 'fit' = the smallest change within "
+        f"{np.array2string(out['band'] * 100, precision=2)} %",
+        f"  largest point move {d['largest_move_mm']:.1f} mm ({d['largest_move_point']}); "
+        f"spring {d['spring']:.2f} N/mm; smallest wheel-envelope clearance "
+        f"{np.min(adopted.values['margin']) * 1e3:.1f} mm; assembles over travel and roll: "
+        f"{out['assembles']} {out['reasons']}",
+        "  bushings N/mm (ratio): " + ", ".join(
+            f"{n} {k:.0f} ({r:.2f})"
+            for n, k, r in zip(susp.link_names(), d["links"], d["ratios"], strict=True)),
+        "  active constraints: " + "; ".join(adopted.active),
+    ]
+    for cid, sol in out["reach"].items():
+        j = jf.comp_ids.index(cid)
+        v, t = sol.values["axle"][j], jf.comp_target[j]
+        lines.append(f"  reach of {cid} alone (kinematics within {KINEMATIC_TOLERANCE:.0%}): "
+                     f"{v:.3e} vs Table 10 {t:.3e} ({percent(v, t):+.1f} %); active: "
+                     + "; ".join(sol.active))
+    worst = max(np.max(np.abs(jf.kin_relative(adopted.values))),
+                np.max(np.abs(jf.relative_residual(adopted.values))))
+    ok = bool(worst <= ADOPT_TOLERANCE and adopted.violation <= FEASIBLE and out["assembles"])
+    verdict = "adoptable" if ok else f"NOT adoptable (> {ADOPT_TOLERANCE:.0%} or infeasible)"
+    lines.append(f"  worst coefficient {worst * 100:.2f} % -> {verdict}")
+    return lines, ok
+
+
+def write_joint(susp, out: dict) -> None:
+    """Write an adopted joint fit: points (0.001 mm), spring, bushings (1 N/mm)."""
+    d = out["problem"].describe(out["adopted"])
+    points = {p: tuple(float(x) for x in np.round(d["points_mm"][i], 3))
+              for i, p in enumerate(susp.point_names)}
+    rigid = d["links"] >= RIGID_LINK
+    links = {n: float(k if r else np.round(k))
+             for n, k, r in zip(susp.link_names(), d["links"], rigid, strict=True)}
+    source = {"front": "Table 11 (reference vehicle)", "rear": "Table 20 (Vehicle B)"}[susp.axle]
+    ratios = ", ".join(f"{n} {r:.2f}" for n, r, rig in
+                       zip(susp.link_names(), d["ratios"], rigid, strict=True) if not rig)
+    comment = (f"Joint fit (tools/fit_reference_hardpoints.py --joint), N/mm: {source}\n"
+               f"times {ratios}")
+    if rigid.any():
+        comment += "; the tie rod is rigid (1.0E+09)"
+    write(susp, points, round(d["spring"], 2), links, comment + ".")
 
 
 def main() -> None:
@@ -233,7 +373,26 @@ def main() -> None:
     parser.add_argument("--write", action="store_true", help="rewrite the plugin modules")
     parser.add_argument("--compliance", action="store_true",
                         help="also fit the three compliances (printed, never written)")
+    parser.add_argument("--joint", action="store_true",
+                        help="joint fit of hardpoints and bushings under packaging "
+                             "constraints; with --write, adopt an axle within 5 %%")
+    parser.add_argument("--starts", type=int, default=2,
+                        help="random starts of the joint fit besides the reference")
+    parser.add_argument("--seed", type=int, default=1, help="seed of the random starts")
+    parser.add_argument("--axle", choices=("front", "rear"), default=None,
+                        help="joint fit of one axle only")
     args = parser.parse_args()
+    if args.joint:
+        for susp in (DoubleWishbone(), FiveLink()):
+            if args.axle not in (None, susp.axle):
+                continue
+            out = joint_fit(susp, args.starts, args.seed)
+            lines, ok = joint_report(susp, out)
+            print("\n".join(lines), flush=True)
+            if args.write and ok:
+                write_joint(susp, out)
+                print(f"  written: plugins/suspensions/{susp.id}.py")
+        return
     for susp in (DoubleWishbone(), FiveLink()):
         points, out = fit(susp, args.compliance)
         print("\n".join(report(susp, out)))
