@@ -39,7 +39,7 @@ def test_variable_bushing_and_hardpoint_rows_hand_computed():
     assert rows["caster_angle"][1] == "deg" and rows["caster_angle"][4] == pytest.approx(5.0)
     assert rows["wheel_rate_front"][4] == pytest.approx(0.0)
     bush = {r[1]: r for r in rc.bushing_rows(res)}
-    assert bush["lower_front"][2:] == pytest.approx([3305.0, 3470.25, 5.0])
+    assert bush["lower_front"][2:] == pytest.approx([661.0, 694.05, 5.0])  # reference x 1.05
     assert bush["tie_rod"][4] == pytest.approx(0.0)
     hp = {r[1]: r for r in rc.hardpoint_rows(res)}
     shift = 10.0 * 0.05 * 10  # every coordinate of the two moved points, mm

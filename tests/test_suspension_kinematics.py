@@ -252,7 +252,8 @@ def test_infeasible_designs_flagged_in_population():
     singular = dw_points(tie_rod_inner=DW.reference_points_mm["lower_front_inner"],
                          tie_rod_outer=DW.reference_points_mm["lower_outer"])
     nan_point = dw_points(upper_outer=(np.nan, 610.0, 480.0))
-    short = dw_points(tie_rod_inner=(130.0, 660.0, 160.2))
+    outer = DW.reference_points_mm["tie_rod_outer"]
+    short = dw_points(tie_rod_inner=(outer[0], outer[1], outer[2] + 0.2))  # a 0.2 mm tie rod
     upside_down = dw_points(upper_outer=(-33.193, 610.053, 60.0))
     P = np.stack([DW.reference_hardpoints(), bad_assembly, singular, nan_point, short,
                   upside_down])
@@ -321,7 +322,8 @@ def test_hardpoint_assembly_feeds_both_components():
                                [0.0, 0.0, 5.0], atol=1e-9)
     assert prob.get_val("points.n_packaging_violations")[0] == 1
     P = prob.get_val("kin.hardpoints")
-    assert P[1, DW.point_index("lower_outer"), 2] == pytest.approx(0.130)
+    assert P[1, DW.point_index("lower_outer"), 2] == pytest.approx(
+        DW.reference_points_mm["lower_outer"][2] * 1e-3 + 0.010)
     rc = prob.get_val("kin.roll_center_height_front", units="mm")
     assert rc[0] == pytest.approx(57.0, abs=2e-3) and abs(rc[1] - 57.0) > 1.0
     data = prob.check_partials(method="cs", out_stream=None, includes=["points"])
@@ -331,5 +333,6 @@ def test_hardpoint_assembly_feeds_both_components():
     single.model.add_subsystem("points", HardpointAssemblyComp(suspension=DW))
     single.setup()
     single.set_val("points.design_points", D[2:3])
-    with pytest.raises(SuspensionGeometryError, match=r"tie_rod_outer x = 160.00 mm"):
+    moved_x = DW.reference_points_mm["tie_rod_outer"][0] + 30.0
+    with pytest.raises(SuspensionGeometryError, match=rf"tie_rod_outer x = {moved_x:.2f} mm"):
         single.run_model()

@@ -255,9 +255,12 @@ def write(susp, points: dict, spring: float, links: dict | None = None,
     if links is not None:
         block = [f"    # {line}" for line in links_comment.splitlines()]
         block += ["    reference_link_stiffness = {"]
-        block += [f'        "{n}": {k!r},' for n, k in links.items()]
+        block += [f'        "{n}": {k:.1e},' if k >= RIGID_LINK else f'        "{n}": {k!r},'
+                  for n, k in links.items()]
         block += ["    }"]
-        pattern = r"(    #[^\n]*\n)+    reference_link_stiffness = \{.*?\n    \}"
+        # The comment lines right above the dict (not the REFERENCE-POINTS-END marker).
+        pattern = (r"(    # (?!REFERENCE-POINTS)[^\n]*\n)+"
+                   r"    reference_link_stiffness = \{.*?\n    \}")
         text, count = re.subn(pattern, lambda m: "\n".join(block), text, count=1, flags=re.S)
         if count != 1:
             raise RuntimeError(f"{path}: no commented reference_link_stiffness block found")
@@ -283,8 +286,7 @@ def joint_fit(susp, n_random: int, seed: int) -> dict:
         adopted = best
     reach = {}  # the missed values: how far towards Table 10 can each go alone?
     for j in np.flatnonzero(np.abs(residual) > 0.01):
-        sign = float(np.sign(-residual[j]))  # towards Table 10
-        reach[jf.comp_ids[j]] = jf.best(jf.reach_objective(j, sign), n_random, seed,
+        reach[jf.comp_ids[j]] = jf.best(jf.reach_objective(j), n_random, seed,
                                         KINEMATIC_TOLERANCE)
     P, _ = jf.design(adopted.x[None])
     kin = analyze_kinematics(susp, P, TRAVEL)
@@ -338,8 +340,9 @@ def joint_report(susp, out: dict) -> tuple[list[str], bool]:
     for cid, sol in out["reach"].items():
         j = jf.comp_ids.index(cid)
         v, t = sol.values["axle"][j], jf.comp_target[j]
+        found = "" if sol.violation <= FEASIBLE else " (no feasible optimum found)"
         lines.append(f"  reach of {cid} alone (kinematics within {KINEMATIC_TOLERANCE:.0%}): "
-                     f"{v:.3e} vs Table 10 {t:.3e} ({percent(v, t):+.1f} %); active: "
+                     f"{v:.3e} vs Table 10 {t:.3e} ({percent(v, t):+.1f} %){found}; active: "
                      + "; ".join(sol.active))
     worst = max(np.max(np.abs(jf.kin_relative(adopted.values))),
                 np.max(np.abs(jf.relative_residual(adopted.values))))
@@ -363,7 +366,7 @@ def write_joint(susp, out: dict) -> None:
     comment = (f"Joint fit (tools/fit_reference_hardpoints.py --joint), N/mm: {source}\n"
                f"times {ratios}")
     if rigid.any():
-        comment += "; the tie rod is rigid (1.0E+09)"
+        comment += ";\nthe tie rod is rigid (1.0E+09)"
     write(susp, points, round(d["spring"], 2), links, comment + ".")
 
 

@@ -17,9 +17,10 @@ squared relative residuals of the three AXLE compliances
 (:func:`components.suspension_compliance.axle_coefficients`); the main spring follows the
 Table 10 wheel rate (spring rate = wheel rate / installation ratio², as in the kinematic
 fit). SLSQP (scipy) with exact complex-step gradients, from the reference and seeded
-random starts. The reach problems push one compliance at a time as far towards its Table
-10 value as the constraints allow: if even that extreme falls short, the value is out of
-reach (to the local optimality of a multi-start SLSQP).
+random starts. The reach problems fit one compliance at a time (the other two free) with
+the kinematics held to 1 % only: if even that falls short of Table 10, the value is out
+of reach within the constraints (to the local optimality of a multi-start SLSQP), and the
+active constraints at that optimum say which limit holds it.
 """
 
 from __future__ import annotations
@@ -237,11 +238,11 @@ class JointFit:
         r = self.relative_residual(values)
         return 0.5 * float(r @ r), (r / np.abs(self.comp_target)) @ jac["axle"]
 
-    def reach_objective(self, j: int, sign: float):
-        """Objective pushing compliance j in direction ``sign`` (relative to the target)."""
+    def reach_objective(self, j: int):
+        """Objective of compliance j alone: its squared relative residual (the others free)."""
         def objective(values, jac, x):
-            s = sign / abs(self.comp_target[j])
-            return -s * float(values["axle"][j]), -s * jac["axle"][j]
+            r = self.relative_residual(values)[j]
+            return 0.5 * float(r * r), r / abs(self.comp_target[j]) * jac["axle"][j]
         return objective
 
     def change_objective(self, values: dict, jac: dict, x: np.ndarray) -> tuple[float, np.ndarray]:

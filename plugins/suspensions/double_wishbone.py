@@ -11,7 +11,11 @@ and reproduced by ``tools/fit_reference_hardpoints.py``: the ball joints are pla
 the steer axis that gives Table 10's kingpin inclination, caster, scrub radius and
 mechanical trail exactly; the inner pivots and the tie-rod inner joint are then fitted
 (least squares, staying close to a textbook layout) to Table 10's roll camber, roll steer,
-roll-centre height and anti-dive angle.
+roll-centre height and anti-dive angle. Last, the joint fit (``--joint``) moved the link
+points (knuckle points within ±25 mm, body-side points within ±30 mm, clear of the
+205/45 R17 wheel) and scaled the A-arm bushings (0.2-4 x Table 11) so that the same
+eight kinematic coefficients stay exact and the three axle compliances are within 1 % of
+Table 10: one car at the component and the subsystem level.
 """
 
 from __future__ import annotations
@@ -44,24 +48,29 @@ class DoubleWishbone(SuspensionType):
     kingpin_pairs = (("lower_front", "lower_rear"), ("upper_front", "upper_rear"))
     # REFERENCE-POINTS-BEGIN (written by tools/fit_reference_hardpoints.py)
     reference_points_mm = {
-        "lower_front_inner": (200.0, 330.0, 126.44),
-        "lower_rear_inner": (-200.0, 350.0, 124.848),
-        "lower_outer": (14.202, 689.138, 120.0),
-        "upper_front_inner": (150.0, 420.0, 469.359),
-        "upper_rear_inner": (-150.0, 430.0, 431.375),
-        "upper_outer": (-33.193, 610.053, 480.0),
-        "tie_rod_inner": (140.0, 350.0, 160.464),
-        "tie_rod_outer": (130.0, 660.0, 160.0),
+        "lower_front_inner": (170.0, 304.94, 152.341),
+        "lower_rear_inner": (-178.629, 338.029, 138.747),
+        "lower_outer": (10.91, 683.647, 145.0),
+        "upper_front_inner": (155.302, 424.88, 462.169),
+        "upper_rear_inner": (-140.316, 439.352, 401.375),
+        "upper_outer": (-29.903, 615.546, 455.0),
+        "tie_rod_inner": (110.0, 380.0, 179.907),
+        "tie_rod_outer": (155.0, 635.0, 185.0),
         "spring_body": (-10.0, 560.0, 650.0),
-        "spring_carrier": (0.0, 640.0, 200.0),
+        "spring_carrier": (0.804, 639.77, 199.979),
         "wheel_center": (0.0, 749.5, 318.0),
     }
-    reference_spring_stiffness = 30.44
+    reference_spring_stiffness = 30.36
     # REFERENCE-POINTS-END
-    # Table 11 (reference vehicle), N/mm; the tie rod is rigid (1.0E+09).
+    # Joint fit (tools/fit_reference_hardpoints.py --joint), N/mm: Table 11 (reference vehicle)
+    # times lower_front 0.20, lower_rear 4.00, upper_front 0.57, upper_rear 0.41;
+    # the tie rod is rigid (1.0E+09).
     reference_link_stiffness = {
-        "lower_front": 3305.0, "lower_rear": 1885.0, "upper_front": 7831.0,
-        "upper_rear": 3531.0, "tie_rod": 1.0e9,
+        "lower_front": 661.0,
+        "lower_rear": 7540.0,
+        "upper_front": 4431.0,
+        "upper_rear": 1456.0,
+        "tie_rod": 1.0e+09,
     }
     # Tire radial stiffness, N/mm: the reference vehicle file's value (an assumption
     # for a passenger-car tire, Gillespie ch. 5; Pacejka, Tire and Vehicle Dynamics,
