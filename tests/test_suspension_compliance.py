@@ -242,3 +242,25 @@ def test_wheel_rate_equals_spring_rate_times_squared_installation_ratio():
         target = DV[f"wheel_rate_{susp.axle}"].default * 1e3
         assert rigid["wheel_rate"][0] == pytest.approx(target, rel=1e-3)
         assert 0.98 * target < soft["wheel_rate"][0] < rigid["wheel_rate"][0]
+
+
+@pytest.mark.parametrize(("susp", "tolerance"), [
+    (DW, {"lat_force_compliance_steer": 0.011, "lat_force_camber_compliance": 0.011,
+          "aligning_torque_compliance_steer": 0.011}),
+    (FL, {"lat_force_compliance_steer": 0.011, "lat_force_camber_compliance": 0.037,
+          "aligning_torque_compliance_steer": 0.011}),
+], ids=lambda v: getattr(v, "id", ""))
+def test_reference_components_give_table_10_axle_compliances(susp, tolerance):
+    # One car: the joint-fit reference (docs/suspension.md, "Joint fit") gives Table 10's
+    # axle compliances (front within 1 %, rear camber within 3.6 %, the best the packaging
+    # limits allow together with the other two).
+    from mdo_handling.variables import DESIGN_VARIABLES as DV
+
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("comp", SuspensionComplianceComp(suspension=susp))
+    prob.setup()
+    prob.run_model()
+    for key, tol in tolerance.items():
+        cid = f"{key}_{susp.axle}"
+        value = prob.get_val(f"comp.{cid}", units=DV[cid].units)[0]
+        assert value == pytest.approx(DV[cid].default, rel=tol), cid
