@@ -19,7 +19,7 @@ import pytest
 from openmdao.utils.assert_utils import assert_check_partials
 from openmdao.utils.units import convert_units
 
-from components.suspension_compliance import analyze_compliance
+from components.suspension_compliance import AXLE_LOAD_SHARE, analyze_compliance
 from components.vehicle_metrics.model import evaluate
 from components.vehicle_metrics.parameters import DESIGN_INPUTS
 from mdo_handling import registry
@@ -146,7 +146,8 @@ def test_hierarchy_has_one_vehicle_and_two_elements_per_axle(both_axles):
     assert h["compliance_rear"].variable("bushings").dims == (5,)
     # targets are scaled by the larger of |Table 10 value| and |reference components' value|
     # and start at the reference components' value (the five-link's roll steer is Table
-    # 10's -0.035 within 3e-4; its rear compliance steer is 50 times Table 10's)
+    # 10's -0.044 within 1e-3; its rear compliance steer is Table 10's within 1 %, the
+    # joint-fit reference of docs/suspension.md)
     table10 = DESIGN_VARIABLES["roll_steer_rear"].default
     realized = both_axles.reference_components["rear"]["values"]["roll_steer_rear"]
     scale = both_axles.scale["roll_steer_rear"]
@@ -158,8 +159,9 @@ def test_hierarchy_has_one_vehicle_and_two_elements_per_axle(both_axles):
                                                   -0.5 * abs(table10) / scale), rel=1e-12)
     compliance = both_axles.reference_components["rear"]["values"][
         "lat_force_compliance_steer_rear"]
-    assert both_axles.scale["lat_force_compliance_steer_rear"] == abs(compliance)
-    assert abs(compliance) > 40 * DESIGN_VARIABLES["lat_force_compliance_steer_rear"].default
+    table10 = DESIGN_VARIABLES["lat_force_compliance_steer_rear"].default
+    assert both_axles.scale["lat_force_compliance_steer_rear"] == max(abs(compliance), table10)
+    assert compliance == pytest.approx(table10, rel=0.011)
 
 
 def test_reference_components_match_an_independent_analysis(both_axles):
@@ -179,10 +181,11 @@ def test_reference_components_match_an_independent_analysis(both_axles):
         assert got[f"roll_camber_{axle}"] == pytest.approx(kin["roll_camber"][0], rel=1e-9)
         assert got[f"roll_center_height_{axle}"] == pytest.approx(
             kin["roll_center_height"][0] * 1e3, rel=1e-9)
+        # the cascaded compliances are axle coefficients: one wheel's x AXLE_LOAD_SHARE
         assert got[f"lat_force_compliance_steer_{axle}"] == pytest.approx(
-            comp["lat_force_compliance_steer"][0] * deg, rel=1e-9)
+            comp["lat_force_compliance_steer"][0] * deg * AXLE_LOAD_SHARE, rel=1e-9)
         assert got[f"aligning_torque_compliance_steer_{axle}"] == pytest.approx(
-            comp["aligning_torque_compliance_steer"][0] * deg, rel=1e-9)
+            comp["aligning_torque_compliance_steer"][0] * deg * AXLE_LOAD_SHARE, rel=1e-9)
 
 
 def test_compliance_element_uses_the_vehicles_tire_stiffness(both_axles):
@@ -205,7 +208,8 @@ def test_compliance_element_uses_the_vehicles_tire_stiffness(both_axles):
         comp, status, _ = analyze_compliance(susp, P, links[None] * 1e3,
                                              np.array([spring * 1e3]), np.array([tire * 1e3]))
         assert status[0] == 0
-        assert got[0] == pytest.approx(comp["lat_force_camber_compliance"][0] * deg, rel=1e-9)
+        assert got[0] == pytest.approx(
+            comp["lat_force_camber_compliance"][0] * deg * AXLE_LOAD_SHARE, rel=1e-9)
     soft = analyze_compliance(susp, P, links[None] * 1e3, np.array([spring * 1e3]),
                               np.array([120e3]))[0]["lat_force_camber_compliance"][0]
     stiff = analyze_compliance(susp, P, links[None] * 1e3, np.array([spring * 1e3]),
@@ -238,20 +242,19 @@ def test_recentred_coefficient_bounds_contain_the_reference_components(both_axle
     """The default bounds hold every reference-component coefficient; targets start there."""
     top = both_axles.hierarchy["vehicle"]
     widened = both_axles.widened_bounds
-    # the four compliance steers of docs/suspension.md, nothing else (kinematics are exact)
-    assert sorted(widened) == ["aligning_torque_compliance_steer_front",
-                               "aligning_torque_compliance_steer_rear",
-                               "lat_force_compliance_steer_front",
-                               "lat_force_compliance_steer_rear"]
+    # the joint-fit reference (docs/suspension.md) lies inside Table 22's bounds: nothing
+    # is widened (the kinematic reference's four compliance steers were)
+    assert widened == {}
     for ref in both_axles.reference_components.values():
         for name, value in ref["values"].items():
             lo, hi = both_axles.bounds[name]
             assert lo < value < hi, name
             target = top.variable(name)
             assert target.initial == pytest.approx(value / both_axles.scale[name], rel=1e-12)
-    assert widened["lat_force_compliance_steer_rear"]["table22"] == pytest.approx(
-        [DESIGN_VARIABLES["lat_force_compliance_steer_rear"].lower,
-         DESIGN_VARIABLES["lat_force_compliance_steer_rear"].upper])
+    for name, (lo, hi) in both_axles.bounds.items():
+        if name in DESIGN_VARIABLES and DESIGN_VARIABLES[name].lower is not None:
+            assert (lo, hi) == pytest.approx(
+                (DESIGN_VARIABLES[name].lower, DESIGN_VARIABLES[name].upper)), name
     sec = expand_section({"vehicle": str(VEHICLE), "coefficient_bounds": "table22",
                           "initial_targets": "vehicle"})
     plain = VehicleDesignSetup(sec, BMW)
@@ -261,7 +264,7 @@ def test_recentred_coefficient_bounds_contain_the_reference_components(both_axle
     # the start is Table 10's value, on the scale of the realized (larger) value
     assert plain.hierarchy["vehicle"].variable(var.id).initial == pytest.approx(
         var.default / plain.scale[var.id], rel=1e-12)
-    assert plain.scale[var.id] == pytest.approx(8.316e-4, rel=1e-3)
+    assert plain.scale[var.id] == pytest.approx(2.858e-4, rel=1e-3)  # the axle value
 
 
 def test_bad_design_sections_name_the_problem():
