@@ -33,7 +33,7 @@ def test_vehicle_file_coefficients_are_the_reference_components(setup):
     for axle in ("front", "rear"):
         for name, value in setup.reference_components[axle]["values"].items():
             # the file stores six significant digits
-            assert float(vehicle.values[name]) == pytest.approx(value, rel=2e-6, abs=1e-12), name
+            assert float(vehicle.values[name]) == pytest.approx(value, rel=6e-6, abs=1e-12), name
 
 
 def test_reference_column_is_the_bottom_up_car(setup):

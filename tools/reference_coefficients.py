@@ -42,8 +42,8 @@ def rewrite(text: str, values: dict[str, float], table10: dict[str, float]) -> s
         pattern = re.compile(rf"^(  {name}:)\s*[-+0-9.eE]+[^\n]*$", re.MULTILINE)
         if not pattern.search(text):
             raise KeyError(f"{name} not found in the vehicle file's subsystem section")
-        line = (f"  {name}: {value:.6g}").ljust(48) + (
-            f"# reference components bottom-up; Table 10: {table10[name]:.6g}")
+        line = (f"  {name}: {value:.6g}").ljust(46) + (
+            f"  # components bottom-up; Table 10: {table10[name]:.6g}")
         text = pattern.sub(lambda _m, line=line: line, text, count=1)
     return text
 

@@ -33,32 +33,38 @@ vehicle:
   brake_distribution_front: 0.70    # assumed: fixed front brake share of a front-engined car
   long_force_compliance_steer_front: 2.0e-5  # deg/N, assumed: toe-out per braking force
   long_force_compliance_steer_rear: 1.0e-5   # deg/N, assumed (A.5 needs them; no value given)
-subsystem:                          # Table 10 (units of the catalogue, mdo_handling/variables.py)
+# Subsystem level: Table 10 in the catalogue's units (mdo_handling/variables.py). The suspension
+# coefficients of both axles are those of the reference components (the plugins' reference
+# hardpoints and bushings, this file's tire stiffness), evaluated bottom-up by
+# `python tools/reference_coefficients.py --write`, so that the reference is one car
+# (tests/test_reference_vehicle.py); they lie within 1 % of Table 10 (the rear camber
+# compliance 3.6 %), docs/suspension.md.
+subsystem:
   roll_stiffness_total: 1641
   roll_stiffness_dist_front: 0.653
   wheel_rate_front: 26.6
   wheel_rate_rear: 18.4
   shock_damping_front: 2420
   shock_damping_rear: 1746
-  lat_force_compliance_steer_front: -1.01e-4
-  lat_force_compliance_steer_rear: 5.90e-6
-  lat_force_camber_compliance_front: 1.18e-4
-  lat_force_camber_compliance_rear: 6.35e-5
-  roll_camber_front: -0.620
-  roll_camber_rear: -0.637
-  roll_steer_front: 0.035
-  roll_steer_rear: -0.044
-  roll_center_height_front: 57.0
-  roll_center_height_rear: 99.7
-  anti_dive_angle_front: 2.0
-  anti_squat_angle_rear: 14.0
+  lat_force_compliance_steer_front: -9.99905e-05  # components bottom-up; Table 10: -0.000101
+  lat_force_compliance_steer_rear: 5.95635e-06  # components bottom-up; Table 10: 5.9e-06
+  lat_force_camber_compliance_front: 0.00011682  # components bottom-up; Table 10: 0.000118
+  lat_force_camber_compliance_rear: 6.11965e-05  # components bottom-up; Table 10: 6.35e-05
+  roll_camber_front: -0.619994                  # components bottom-up; Table 10: -0.62
+  roll_camber_rear: -0.637009                   # components bottom-up; Table 10: -0.637
+  roll_steer_front: 0.0350104                   # components bottom-up; Table 10: 0.035
+  roll_steer_rear: -0.0440043                   # components bottom-up; Table 10: -0.044
+  roll_center_height_front: 56.999              # components bottom-up; Table 10: 57
+  roll_center_height_rear: 99.7005              # components bottom-up; Table 10: 99.7
+  anti_dive_angle_front: 2.00001                # components bottom-up; Table 10: 2
+  anti_squat_angle_rear: 13.9999                # components bottom-up; Table 10: 14
   steering_ratio: 16.4
-  mechanical_trail: 30.0
-  kingpin_inclination: 12.39
-  caster_angle: 7.50
-  scrub_radius: 34.0
-  aligning_torque_compliance_steer_front: 2.83e-4
-  aligning_torque_compliance_steer_rear: 3.34e-4
+  mechanical_trail: 30                          # components bottom-up; Table 10: 30
+  kingpin_inclination: 12.39                    # components bottom-up; Table 10: 12.39
+  caster_angle: 7.50013                         # components bottom-up; Table 10: 7.5
+  scrub_radius: 33.9993                         # components bottom-up; Table 10: 34
+  aligning_torque_compliance_steer_front: 0.000285832  # components bottom-up; Table 10: 0.000283
+  aligning_torque_compliance_steer_rear: 0.000337322  # components bottom-up; Table 10: 0.000334
   tire_a3: 2203
   tire_a4: 11.21
   relaxation_length: 422.5
