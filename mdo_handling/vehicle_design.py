@@ -481,11 +481,22 @@ class VehicleDesignSetup:
             pop_size=int(ga["pop_size"]), max_gen=int(ga["max_generations"]),
             ftol=float(ga["function_tolerance"]), stall_generations=int(ga["stall_generations"]),
             polish_method=polish, polish_maxiter=int(ga["polish_maxiter"]),
-            warm_start_radius=ga["warm_start_radius"])
-        if ga["targets"] == "gradient":
+            warm_start_radius=ga["warm_start_radius"],
+            carry_population=bool(ga["carry_population"]) and ga["targets"] != "genome")
+        if ga["targets"] != "genome":
             n_targets = len(self.cascaded)
-            step = GASubSolver(pop_size=n_targets + 1, max_gen=1, polish_method="L-BFGS-B",
-                               polish_maxiter=int(ga["target_maxiter"]), warm_start_radius=0.0)
+            if ga["targets"] == "gradient":
+                step = GASubSolver(pop_size=n_targets + 1, max_gen=1, polish_method="L-BFGS-B",
+                                   polish_maxiter=int(ga["target_maxiter"]),
+                                   warm_start_radius=0.0)
+            else:
+                step = GASubSolver(pop_size=max(int(ga["pop_size"]), n_targets + 1),
+                                   max_gen=int(ga["target_generations"]),
+                                   ftol=float(ga["function_tolerance"]),
+                                   stall_generations=int(ga["stall_generations"]),
+                                   polish_method="L-BFGS-B",
+                                   polish_maxiter=int(ga["target_maxiter"]),
+                                   warm_start_radius=ga["warm_start_radius"])
             top = BlockSubSolver(local=top, targets=step)
         lv2 = sec["level2"]
         if lv2["kind"] == "gradient":

@@ -126,6 +126,11 @@ class GASubSolver(SubSolver):
         Evaluate a whole generation per model run.
     warm_start : bool
         Seed the initial population with the previous design of the element.
+    carry_population : bool
+        Start each solve from the final population of this element's previous solve (best
+        first; the GA's ``warm_start_fraction`` of it, the rest sampled about the best), so
+        that consecutive solves continue one search instead of restarting it (DESIGN.md §5:
+        warm-start while keeping diversity). The first solve starts as ``warm_start`` says.
     **ga_options
         Any other :class:`~mdo_handling.ga.GADriver` option (``ftol``,
         ``stall_generations``, ``polish_method``, ``crossover_eta``, ...).
@@ -135,11 +140,13 @@ class GASubSolver(SubSolver):
     stochastic = True
 
     def __init__(self, pop_size: int = 40, max_gen: int = 60, vectorized: bool = True,
-                 warm_start: bool = True, **ga_options: object) -> None:
+                 warm_start: bool = True, carry_population: bool = False,
+                 **ga_options: object) -> None:
         self.pop_size = pop_size
         self.max_gen = max_gen
         self.vectorized = vectorized
         self.warm_start = warm_start
+        self.carry_population = carry_population
         self.ga_options = {"disp": False, **ga_options}
 
     @property
@@ -173,7 +180,14 @@ class GASubSolver(SubSolver):
                 warm_start: Mapping[str, np.ndarray]) -> None:
         """Set the GA's seed and (with ``warm_start``) its initial population."""
         driver.options["seed"] = seed
-        driver.options["initial_population"] = dict(warm_start) if self.warm_start else None
+        previous = getattr(driver, "ga_result", None)
+        if self.carry_population and previous is not None:
+            # the previous final population (driver-scaled genome, best first); its best is
+            # the element's current design, since the other blocks of a BlockSubSolver move
+            # only the other variables
+            driver.options["initial_population"] = previous
+        else:
+            driver.options["initial_population"] = dict(warm_start) if self.warm_start else None
 
 
 class BlockSubSolver(SubSolver):

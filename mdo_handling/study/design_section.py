@@ -52,10 +52,17 @@ GA_SECTION = s.section({
         "the targets held, then a bounded L-BFGS-B step (forward differences in one "
         "population run) moves the coefficient targets under the objective and the "
         "consistency penalties, and the shared knuckle points are set in closed form "
-        "(atc.BlockSubSolver). 'genome': the targets are genes of the GA beside the free "
-        "variables (the first wave's method; random target samples are penalized so "
-        "hard that the GA barely moves).", default="gradient",
-        choices=["gradient", "genome"]),
+        "(atc.BlockSubSolver). 'ga': the same blocks, but the coefficient targets are "
+        "searched by a GA (target_generations, then the L-BFGS-B step as its polish). "
+        "'genome': the targets are genes of the GA beside the free variables (the first "
+        "wave's method; random target samples are penalized so hard that the GA barely "
+        "moves).", default="gradient", choices=["gradient", "ga", "genome"]),
+    "carry_population": s.boolean(
+        "Start each level-1 GA solve from the final population of the previous one (half "
+        "of it, the rest sampled about its best), so that the ATC iterations continue one "
+        "search of the free variables instead of restarting it.", default=True),
+    "target_generations": s.integer("'ga' targets: generations of the target GA per "
+                                    "level-1 solve.", default=10, minimum=1),
     "target_maxiter": s.integer("'gradient' targets: L-BFGS-B iterations per level-1 "
                                 "solve.", default=20, minimum=1),
 }, "The GA sub-driver of the vehicle element (level 1).")
