@@ -10,16 +10,19 @@ Wall and CPU times (``time.process_time``, less sensitive to other jobs on a sha
 machine) are medians over the seeds, ratios are SimpleGADriver's time over each driver's;
 the objective is each run's best f (median over the seeds).
 
-``--model single`` is one component computing the whole function (an OpenMDAO run costs
-~0.1 ms, so the GA's own bookkeeping dominates); ``--model group`` assembles the same
-function from one component per dimension and a sum (``n + 2`` systems), closer to the
-multi-component vehicle model, where a model run costs more.
+The one-component model computes the whole function in one component (an OpenMDAO run
+costs ~0.1 ms, so the GA's own bookkeeping dominates); the group models assemble the same
+function from one component per dimension and a sum (``n + 2`` systems: 12 and 22),
+closer to the multi-component vehicle model, where a model run costs more.
+
+The default run compares the 1-, 12- and 22-system models side by side in one process
+(pop 100, 100 generations, 3 seeds) and prints one table of ratios.
 
 Usage::
 
-    python benchmarks/bench_ga.py                             # n = 5, pop 100, 100 gens
-    python benchmarks/bench_ga.py --model group --n-var 10    # 12-system model
-    python benchmarks/bench_ga.py --quick                     # n = 3, pop 40, 30 gens
+    python benchmarks/bench_ga.py                                   # all three models
+    python benchmarks/bench_ga.py --configurations "1 component"    # one of them
+    python benchmarks/bench_ga.py --quick                           # pop 40, 30 gens
 """
 
 from __future__ import annotations
@@ -79,40 +82,61 @@ def run_ga_driver(model: str, n_var: int, pop: int, budget: int, seed: int, vect
     return dt, float(drv.ga_result.best_f[0]), drv.ga_result.n_evaluations, dc
 
 
+CONFIGURATIONS = {
+    # label: (model, n_var); systems = 1 for "single", n_var + 2 for "group"
+    "1 component": ("single", 5),
+    "12 components": ("group", 10),
+    "22 components": ("group", 20),
+}
+
+
+def compare(model: str, n_var: int, pop: int, gen: int, n_seeds: int, verbose: bool = True):
+    """Run the three drivers on one model for each seed; return the per-seed rows."""
+    rows = []
+    for seed in range(n_seeds):
+        s = run_simple_ga(model, n_var, pop, gen, seed)
+        v = run_ga_driver(model, n_var, pop, s[2], seed, vectorized=True)
+        p = run_ga_driver(model, n_var, pop, s[2], seed, vectorized=False)
+        rows.append((seed, s, v, p))
+        if verbose:
+            print(f"  {model} n={n_var} seed {seed}: SimpleGA {s[0]:7.3f} s f={s[1]:.4g} "
+                  f"({s[2]} evals) | GADriver vectorized {v[0]:7.3f} s f={v[1]:.4g} | "
+                  f"per-individual {p[0]:7.3f} s f={p[1]:.4g}", flush=True)
+    return rows
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small settings")
     ap.add_argument("--seeds", type=int, default=None)
-    ap.add_argument("--model", choices=sorted(MODELS), default="single")
-    ap.add_argument("--n-var", type=int, default=None)
+    ap.add_argument("--configurations", nargs="+", choices=sorted(CONFIGURATIONS),
+                    default=list(CONFIGURATIONS), metavar="LABEL",
+                    help=f"models to compare, of {list(CONFIGURATIONS)}")
     args = ap.parse_args(argv)
-    n_var, pop, gen, n_seeds = (3, 40, 30, 2) if args.quick else (5, 100, 100, 3)
+    pop, gen, n_seeds = (40, 30, 2) if args.quick else (100, 100, 3)
     n_seeds = args.seeds or n_seeds
-    n_var = args.n_var or n_var
-    rows = []
-    for seed in range(n_seeds):
-        s = run_simple_ga(args.model, n_var, pop, gen, seed)
-        v = run_ga_driver(args.model, n_var, pop, s[2], seed, vectorized=True)
-        p = run_ga_driver(args.model, n_var, pop, s[2], seed, vectorized=False)
-        rows.append((seed, s, v, p))
-        print(f"seed {seed}: SimpleGA {s[0]:7.3f} s f={s[1]:.4g} ({s[2]} evals) | "
-              f"GADriver vectorized {v[0]:7.3f} s f={v[1]:.4g} ({v[2]}) | "
-              f"GADriver per-individual {p[0]:7.3f} s f={p[1]:.4g} ({p[2]})")
+    results = {}
+    for label in args.configurations:
+        model, n_var = CONFIGURATIONS[label]
+        results[label] = compare(model, n_var, pop, gen, n_seeds)
 
-    def med(i, j):
+    def med(rows, i, j):
         return float(np.median([r[i][j] for r in rows]))
 
     print()
-    print(f"Rastrigin ({args.model} model) n={n_var}, pop_size={pop}, "
-          f"budget {rows[0][1][2]} evaluations, {n_seeds} seeds (medians)")
-    print(f"{'driver':34s} {'wall s':>8s} {'ratio':>6s} {'CPU s':>8s} {'ratio':>6s} "
-          f"{'best f':>10s}")
-    names = ("om.SimpleGADriver (per-individual)", "GADriver vectorized",
-             "GADriver per-individual")
-    for k, name in enumerate(names, start=1):
-        wall, cpu = med(k, 0), med(k, 3)
-        print(f"{name:34s} {wall:8.3f} {med(1, 0) / wall:6.1f} {cpu:8.3f} "
-              f"{med(1, 3) / cpu:6.1f} {med(k, 1):10.4g}")
+    print(f"Rastrigin, pop_size={pop}, {gen} SimpleGADriver generations (equal evaluation "
+          f"budget for GADriver), {n_seeds} seeds, medians; ratio = SimpleGADriver time / "
+          "GADriver time (CPU time: less sensitive to other jobs on the machine)")
+    print(f"{'model':15s} {'n_var':>5s} {'SimpleGA CPU s':>14s} {'GADriver CPU s':>14s} "
+          f"{'CPU ratio':>9s} {'wall ratio':>10s} {'per-ind. ratio':>14s} "
+          f"{'SimpleGA f':>11s} {'GADriver f':>11s}")
+    for label, rows in results.items():
+        model, n_var = CONFIGURATIONS[label]
+        print(f"{label:15s} {n_var:5d} {med(rows, 1, 3):14.3f} {med(rows, 2, 3):14.3f} "
+              f"{med(rows, 1, 3) / med(rows, 2, 3):9.1f} "
+              f"{med(rows, 1, 0) / med(rows, 2, 0):10.1f} "
+              f"{med(rows, 1, 3) / med(rows, 3, 3):14.1f} "
+              f"{med(rows, 1, 1):11.4g} {med(rows, 2, 1):11.4g}")
 
 
 if __name__ == "__main__":

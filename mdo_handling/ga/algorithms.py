@@ -1,10 +1,11 @@
-"""pymoo algorithm, survival and stopping-criterion construction for :class:`GADriver`.
+"""pymoo operator, algorithm and stopping-criterion construction for :class:`GADriver`.
 
-* Single objective: pymoo ``GA`` (binary tournament on constraint violation then fitness,
-  SBX crossover, polynomial mutation). Survival is (mu + lambda) by default, which keeps
-  the best design found (full elitism); ``elite_count = e`` switches to a generational
-  scheme that carries only the ``e`` best parents over (as in MATLAB's ``ga``, which the
-  dissertation used, §4.5).
+* Single objective: pymoo's GA (binary tournament on constraint violation then fitness,
+  SBX crossover, polynomial mutation) run on arrays by
+  :class:`~mdo_handling.ga.engine.ArrayGA` with the operators of :func:`build_operators`.
+  Survival is (mu + lambda) by default, which keeps the best design found (full
+  elitism); ``elite_count = e`` switches to a generational scheme that carries only the
+  ``e`` best parents over (as in MATLAB's ``ga``, which the dissertation used, §4.5).
 * Two or three objectives: NSGA-II (Deb et al. 2002).
 * Many objectives: NSGA-III (Deb & Jain 2014) with reference directions from
   ``pymoo.util.ref_dirs.get_reference_directions`` ("energy", Riesz s-energy, Blank et al.
@@ -13,7 +14,8 @@
 * Stopping (§4.5: "the genetic algorithm will run until the average relative change in the
   fitness function value over stall generations is less than the specified function
   tolerance", 1e-3 over 50 generations, plus a maximum generation count). Single
-  objective: :class:`AverageRelativeChangeTermination` (our reading of that rule, below).
+  objective: :class:`~mdo_handling.ga.engine.AverageRelativeChange` (our reading of that
+  rule).
   Multi-objective: pymoo's ``RobustTermination`` over ``stall_generations`` of
   ``MultiObjectiveSpaceTermination`` (normalized ideal/nadir/IGD movement of the
   non-dominated set at most ``ftol`` in every one of those generations).
@@ -26,9 +28,6 @@ import math
 import numpy as np
 from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.algorithms.moo.nsga3 import NSGA3
-from pymoo.algorithms.soo.nonconvex.ga import GA, FitnessSurvival
-from pymoo.core.survival import Survival
-from pymoo.core.termination import Termination
 from pymoo.operators.crossover.sbx import SBX
 from pymoo.operators.mutation.pm import PM
 from pymoo.termination.collection import TerminationCollection
@@ -39,35 +38,6 @@ from pymoo.util.ref_dirs import get_reference_directions
 
 ALGORITHMS = ("auto", "ga", "nsga2", "nsga3")
 REF_DIR_METHODS = ("energy", "das-dennis", "multi-layer")
-
-
-class ElitistGenerationalSurvival(Survival):
-    """Generational replacement keeping the ``n_elite`` best parents (single objective).
-
-    The merged population pymoo hands to survival is ``parents + offspring``; the
-    survivors are the ``n_elite`` best parents followed by the best offspring, ranked by
-    constraint violation, then objective (Deb's feasibility rules).
-    """
-
-    def __init__(self, n_elite: int):
-        super().__init__(filter_infeasible=False)
-        self.n_elite = int(n_elite)
-
-    def _do(self, problem, pop, n_survive=None, algorithm=None, **kwargs):
-        n_par = 0 if algorithm is None or algorithm.pop is None else len(algorithm.pop)
-        if n_par == 0 or n_par >= len(pop):
-            return FitnessSurvival()._do(problem, pop, n_survive=n_survive)
-
-        def ranked(p):
-            F, cv = p.get("F", "cv")
-            return p[np.lexsort([F[:, 0], cv])]
-
-        parents, offspring = ranked(pop[:n_par]), ranked(pop[n_par:])
-        n_elite = min(self.n_elite, n_survive)
-        keep = list(parents[:n_elite]) + list(offspring[: n_survive - n_elite])
-        if len(keep) < n_survive:
-            keep += list(parents[n_elite: n_elite + n_survive - len(keep)])
-        return type(pop).create(*keep)
 
 
 def reference_direction_count(method: str, n_obj: int, n_ref_dirs: int | None,
@@ -173,13 +143,21 @@ def choose_algorithm(name: str, n_obj: int) -> str:
     return name
 
 
+def build_operators(opts) -> tuple[SBX, PM]:
+    """SBX crossover and polynomial mutation of the driver options ``opts``."""
+    crossover = SBX(prob=opts["crossover_prob"], eta=opts["crossover_eta"])
+    mutation = PM(prob=1.0, prob_var=opts["mutation_prob"], eta=opts["mutation_eta"])
+    return crossover, mutation
+
+
 def build_algorithm(name: str, n_obj: int, n_var: int, opts, sampling, seed: int | None):
-    """Instantiate the pymoo algorithm for the driver options ``opts``.
+    """Instantiate the multi-objective pymoo algorithm for the driver options ``opts``.
 
     Parameters
     ----------
     name : str
-        Resolved algorithm name (see :func:`choose_algorithm`).
+        Resolved algorithm name ``"nsga2"`` or ``"nsga3"`` (see :func:`choose_algorithm`;
+        the single-objective GA is :class:`~mdo_handling.ga.engine.ArrayGA`).
     n_obj, n_var : int
         Objectives and genome length per individual.
     opts : OptionsDictionary
@@ -195,17 +173,14 @@ def build_algorithm(name: str, n_obj: int, n_var: int, opts, sampling, seed: int
         For options that do not fit the algorithm, among them fewer reference directions
         than objectives (:func:`reference_direction_count`).
     """
-    pm_prob = opts["mutation_prob"]
-    crossover = SBX(prob=opts["crossover_prob"], eta=opts["crossover_eta"])
-    mutation = PM(prob=1.0, prob_var=pm_prob, eta=opts["mutation_eta"])
+    crossover, mutation = build_operators(opts)
     common = dict(
         pop_size=opts["pop_size"], sampling=sampling, crossover=crossover, mutation=mutation,
         eliminate_duplicates=opts["eliminate_duplicates"],
     )
     if name == "ga":
-        survival = (FitnessSurvival() if opts["elite_count"] is None
-                    else ElitistGenerationalSurvival(opts["elite_count"]))
-        return GA(survival=survival, **common)
+        raise ValueError("the single-objective GA runs on arrays (engine.ArrayGA), not as a "
+                         "pymoo algorithm object.")
     if opts["elite_count"] is not None:
         raise ValueError("elite_count applies to the single-objective GA only; NSGA-II and "
                          "NSGA-III are (mu + lambda) elitist by construction.")
@@ -221,43 +196,8 @@ def build_algorithm(name: str, n_obj: int, n_var: int, opts, sampling, seed: int
     return NSGA3(ref_dirs=ref, **common)
 
 
-class AverageRelativeChangeTermination(Termination):
-    """Stall rule of §4.5 for one objective.
-
-    With ``b_g`` the best feasible fitness (driver-scaled objective, penalized when the
-    penalty constraint handling is used) after generation ``g`` and ``S`` the stall
-    generations, stop when
-
-    ``(b_{g-S} - b_g) / (S * max(1, |b_g|)) <= tol``,
-
-    i.e. the average per-generation change over the last ``S`` generations, relative to
-    the current best (absolute below 1), is at most ``tol``. No stop before ``S + 1``
-    generations or while no feasible design exists.
-    """
-
-    def __init__(self, tol: float, period: int):
-        super().__init__()
-        self.tol, self.period = float(tol), int(period)
-        self.best: list[float] = []
-
-    def _update(self, algorithm):
-        opt = algorithm.opt
-        f = opt.get("F")[:, 0][opt.get("feas")]
-        self.best.append(float(f.min()) if f.size else np.inf)
-        if len(self.best) <= self.period:
-            return 0.0
-        old, new = self.best[-1 - self.period], self.best[-1]
-        if not (np.isfinite(old) and np.isfinite(new)):
-            return 0.0
-        change = (old - new) / (self.period * max(1.0, abs(new)))
-        return 1.0 if change <= self.tol else self.tol / change
-
-
 def build_termination(n_obj: int, ftol: float, stall_generations: int, max_gen: int):
-    """Stall (function tolerance over ``stall_generations``) or maximum generation count."""
-    if n_obj == 1:
-        stall = AverageRelativeChangeTermination(ftol, stall_generations)
-    else:
-        stall = RobustTermination(MultiObjectiveSpaceTermination(tol=ftol, only_feas=True),
-                                  period=stall_generations)
+    """Multi-objective stall (ftol over ``stall_generations``) or maximum generation count."""
+    stall = RobustTermination(MultiObjectiveSpaceTermination(tol=ftol, only_feas=True),
+                              period=stall_generations)
     return TerminationCollection(MaximumGenerationTermination(max_gen), stall)

@@ -1,6 +1,5 @@
-"""Responses of every evaluated individual, addressed by an integer id kept on pymoo's
-individuals (one ``ga_id`` attribute instead of several per-individual arrays, which keeps
-pymoo's per-individual bookkeeping small)."""
+"""Responses of every evaluated individual, addressed by an integer id (the engines keep
+only ids and genome rows; pymoo's individuals carry the id as one ``ga_id`` attribute)."""
 
 from __future__ import annotations
 
@@ -45,7 +44,6 @@ class Archive:
         self.n += m
         return ids
 
-    def take(self, pop, field: str) -> np.ndarray:
-        """``field`` of the individuals of a pymoo population (by their ``ga_id``)."""
-        ids = np.asarray(pop.get("ga_id"), dtype=int).ravel()
-        return self._data[field][ids]
+    def take(self, ids: np.ndarray, field: str) -> np.ndarray:
+        """``field`` of the individuals with archive ids ``ids``."""
+        return self._data[field][np.asarray(ids, dtype=int)]

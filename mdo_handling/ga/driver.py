@@ -19,16 +19,17 @@ import sys
 import numpy as np
 from openmdao.core.driver import Driver, RecordingDebugging
 from pymoo.core.problem import Problem as PymooProblem
-from pymoo.problems.static import StaticProblem
 from scipy.stats import qmc
 
 from mdo_handling.ga.algorithms import (
     ALGORITHMS,
     build_algorithm,
+    build_operators,
     build_termination,
     choose_algorithm,
 )
 from mdo_handling.ga.archive import Archive
+from mdo_handling.ga.engine import ArrayGA, AverageRelativeChange, PymooEngine
 from mdo_handling.ga.evaluation import ModelEvaluator
 from mdo_handling.ga.layout import GenomeLayout
 from mdo_handling.ga.polish import polish
@@ -221,12 +222,12 @@ class GADriver(Driver):
         self._n_extra_runs += 1
         self._case_msg = ""
 
-    def _ranked(self, pop) -> np.ndarray:
-        """Indices of ``pop`` by (true violation, first unpenalized objective)."""
-        return np.lexsort([self._archive.take(pop, "F")[:, 0], self._archive.take(pop, "cv")])
+    def _ranked(self, ids: np.ndarray) -> np.ndarray:
+        """Positions in ``ids`` by (true violation, first unpenalized objective)."""
+        return np.lexsort([self._archive.take(ids, "F")[:, 0], self._archive.take(ids, "cv")])
 
-    def _summary(self, gen, algorithm, evaluator, ev, n_obj) -> dict:
-        pop = algorithm.pop
+    def _summary(self, gen, engine, evaluator, ev, n_obj) -> dict:
+        pop = engine.pop_ids
         F, cv = self._archive.take(pop, "F"), self._archive.take(pop, "cv")
         feas = cv <= 0.0
         Fs = F[feas] if feas.any() else F
@@ -241,7 +242,7 @@ class GADriver(Driver):
             "generation": gen, "n_evaluations": evaluator.n_evaluations,
             "best": best, "mean": mean, "feasible": int(feas.sum()), "pop_size": len(pop),
             "best_cv": float(cv.min()), "failed": int(ev.failed.sum()),
-            "n_nondominated": len(first_front(F, cv, pop.get("X"))),
+            "n_nondominated": len(first_front(F, cv, engine.pop_x)),
         }
 
     def _progress(self, s: dict):
@@ -284,33 +285,32 @@ class GADriver(Driver):
             n_ieq_constr=0 if penalty else layout.n_ieq + 1,
             n_eq_constr=0 if penalty else layout.n_eq, xl=layout.xl, xu=layout.xu,
         )
-        algorithm = build_algorithm(alg_name, layout.n_obj, layout.n_var, opts, X0, seed)
-        termination = build_termination(layout.n_obj, opts["ftol"], opts["stall_generations"],
-                                        opts["max_gen"])
-        algorithm.setup(problem, termination=termination, seed=seed, verbose=False)
-
+        engine = self._engine(alg_name, layout, problem, X0, seed)
         history = []
         gen = 0
-        while algorithm.has_next():
-            pop = algorithm.ask()
-            ev = evaluator(pop.get("X"))
+        while engine.has_next():
+            ev = evaluator(engine.ask())
             cv = constraint_violation(ev.G, ev.H, tol)
+            ids = self._archive.add(ev, cv)
             if penalty:
-                static = StaticProblem(problem, F=ev.F + opts["penalty_parameter"] * cv[:, None])
+                fitness = ev.F + opts["penalty_parameter"] * cv[:, None]
+                if alg_name == "ga":
+                    engine.tell(ids, fitness[:, 0], np.zeros_like(cv))
+                else:
+                    engine.tell(ids, fitness)
+            elif alg_name == "ga":
+                engine.tell(ids, ev.F[:, 0], cv)
             else:
-                static = StaticProblem(problem, F=ev.F, G=ev.G - tol, H=ev.H)
-            algorithm.evaluator.eval(static, pop)
-            pop.set("ga_id", self._archive.add(ev, cv))
-            algorithm.tell(infills=pop)
+                engine.tell(ids, ev.F, ev.G - tol, ev.H)
             gen += 1
-            summary = self._summary(gen, algorithm, evaluator, ev, layout.n_obj)
+            summary = self._summary(gen, engine, evaluator, ev, layout.n_obj)
             history.append(summary)
             self._progress(summary)
-            best_x = algorithm.pop[self._ranked(algorithm.pop)[0]].X
+            best_x = engine.pop_x[self._ranked(engine.pop_ids)[0]]
             self._record_state(layout, best_x, summary)
 
-        stop = "max_gen" if algorithm.n_gen >= opts["max_gen"] else "stall"
-        result = self._collect(algorithm, layout, evaluator, history, stop, alg_name, seed)
+        stop = "max_gen" if engine.n_gen >= opts["max_gen"] else "stall"
+        result = self._collect(engine, layout, evaluator, history, stop, alg_name, seed)
 
         if opts["polish_method"] and layout.n_obj == 1:
             x0 = result.population_x[0]
@@ -338,6 +338,25 @@ class GADriver(Driver):
                        "constraints": result.pareto_constraints, "F": result.pareto_f}
         return not result.feasible
 
+    def _engine(self, alg_name: str, layout: GenomeLayout, problem, X0: np.ndarray,
+                seed: int | None):
+        """The generation loop: pymoo's GA on arrays (one objective) or a pymoo algorithm."""
+        opts = self.options
+        if alg_name == "ga":
+            crossover, mutation = build_operators(opts)
+            engine = ArrayGA(problem, opts["pop_size"], crossover, opts["crossover_prob"],
+                             mutation, opts["eliminate_duplicates"], opts["elite_count"],
+                             opts["max_gen"],
+                             AverageRelativeChange(opts["ftol"], opts["stall_generations"]),
+                             seed)
+            engine.set_initial(X0)
+            return engine
+        algorithm = build_algorithm(alg_name, layout.n_obj, layout.n_var, opts, X0, seed)
+        termination = build_termination(layout.n_obj, opts["ftol"], opts["stall_generations"],
+                                        opts["max_gen"])
+        algorithm.setup(problem, termination=termination, seed=seed, verbose=False)
+        return PymooEngine(algorithm, problem)
+
     # ---------------------------------------------------------------------------------------
     def _fill_best(self, result, layout, x, f, F_model, C_model, feasible):
         self._best_x = np.asarray(x, dtype=float)
@@ -348,19 +367,19 @@ class GADriver(Driver):
                                    for b in layout.con_blocks}
         result.feasible = bool(feasible)
 
-    def _collect(self, algorithm, layout, evaluator, history, stop, alg_name, seed) -> GAResult:
-        pop = algorithm.pop
-        order = self._ranked(pop)
-        pop = pop[order]
+    def _collect(self, engine, layout, evaluator, history, stop, alg_name, seed) -> GAResult:
+        order = self._ranked(engine.pop_ids)
+        pop, P_X = engine.pop_ids[order], engine.pop_x[order]
         arc = self._archive
-        P_X, P_F, P_cv = pop.get("X"), arc.take(pop, "F"), arc.take(pop, "cv")
+        P_F, P_cv = arc.take(pop, "F"), arc.take(pop, "cv")
         if layout.n_obj == 1:
-            front = pop[:1]
+            rows = np.arange(1)
         else:
             # the whole first front of the final population, not pymoo's algorithm.opt
             # (NSGA-III keeps there only the members nearest the reference directions)
-            front = pop[first_front(P_F, P_cv, P_X)]
-        FX, FF = front.get("X"), arc.take(front, "F")
+            rows = first_front(P_F, P_cv, P_X)
+        front, FX = pop[rows], P_X[rows]
+        FF = arc.take(front, "F")
         FFm, FCm = arc.take(front, "F_model"), arc.take(front, "C_model")
         result = GAResult(
             best_design={}, best_objectives={}, best_constraints={}, best_f=np.zeros(0),
