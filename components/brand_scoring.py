@@ -166,7 +166,8 @@ class BrandScoringComp(om.ExplicitComponent):
             self.declare_partials(f"{mid}_normalized", mid, rows=diag, cols=diag)
             self.declare_partials(f"{mid}_normalized", f"{mid}_ref", rows=diag, cols=zeros)
             associated = [a for j, a in enumerate(ATTRIBUTES) if self._A[j, k] != 0.0]
-            for out in (*associated, "goal_deviation"):
+            # a metric no attribute uses moves neither the attributes nor Eq. 5's objective
+            for out in (*associated, *(["goal_deviation"] if associated else [])):
                 self.declare_partials(out, mid, rows=diag, cols=diag)
                 self.declare_partials(out, f"{mid}_ref", rows=diag, cols=zeros)
             self.declare_partials("benchmark_deviation", mid, rows=diag, cols=diag)
@@ -220,8 +221,9 @@ class BrandScoringComp(om.ExplicitComponent):
                     continue
                 partials[attr, mid] = self._A[j, k] * dK_dm[:, k]
                 partials[attr, f"{mid}_ref"] = self._A[j, k] * dK_dref[:, k]
-            partials["goal_deviation", mid] = dg_dK[:, k] * dK_dm[:, k]
-            partials["goal_deviation", f"{mid}_ref"] = dg_dK[:, k] * dK_dref[:, k]
+            if np.any(self._A[:, k] != 0.0):
+                partials["goal_deviation", mid] = dg_dK[:, k] * dK_dm[:, k]
+                partials["goal_deviation", f"{mid}_ref"] = dg_dK[:, k] * dK_dref[:, k]
             partials["benchmark_deviation", mid] = u[k] * dsign[:, k] / absb[k]
             partials["benchmark_deviation", f"{mid}_benchmark"] = u[k] * (
                 -dsign[:, k] / absb[k]

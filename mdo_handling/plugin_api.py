@@ -10,14 +10,15 @@ defaults (old plugins keep working), a major bump may change signatures.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
 
-PLUGIN_API_VERSION = "1.1"
-"""1.1: SuspensionType gained its kinematics and compliance hooks (all with defaults)."""
+PLUGIN_API_VERSION = "1.2"
+"""1.1: SuspensionType gained its kinematics and compliance hooks (all with defaults).
+1.2: Metric gained ``reads`` (the responses :meth:`Metric.compute` uses; default: all)."""
 
 ATTRIBUTE_IDS: tuple[str, ...] = ("sporty", "fun_to_drive", "comfort", "safety")
 
@@ -50,6 +51,12 @@ class Metric:
         The metric's K number in case study 5 (Table 23), if any.
     reference_value : float or None
         The reference vehicle's value (Table 8), in :attr:`units`.
+    reads : tuple of str or None
+        The responses :meth:`compute` reads (names of the vehicle-level model's outputs,
+        and ``speed``). The metric component declares derivatives of the metric with
+        respect to these only (a sparse Jacobian). None (the default): the metric's own
+        id when :meth:`compute` is not overridden, otherwise every response (always
+        correct, but dense: declare ``reads`` when overriding :meth:`compute`).
     """
 
     id: ClassVar[str] = ""
@@ -60,6 +67,33 @@ class Metric:
     normalization: ClassVar[str] = "ratio"
     k_index: ClassVar[int | None] = None
     reference_value: ClassVar[float | None] = None
+    reads: ClassVar[tuple[str, ...] | None] = None
+
+    def responses_read(self, available: Sequence[str]) -> tuple[str, ...]:
+        """Return the responses :meth:`compute` reads, among the ``available`` ones.
+
+        Parameters
+        ----------
+        available : Sequence[str]
+            Names of the responses the model provides.
+
+        Raises
+        ------
+        ValueError
+            If :attr:`reads` names a response the model does not provide.
+        """
+        if self.reads is None:
+            if type(self).compute is Metric.compute:
+                return (self.id,)
+            return tuple(available)
+        unknown = [r for r in self.reads if r not in available]
+        if unknown:
+            raise ValueError(
+                f"metric {type(self).__module__}.{type(self).__qualname__}: 'reads' names "
+                f"responses the model does not provide: {unknown}; available: "
+                f"{', '.join(available)}"
+            )
+        return tuple(self.reads)
 
     def compute(self, responses: Mapping[str, np.ndarray]) -> np.ndarray:
         """Return the metric for a whole population, shape ``(N,)``, in :attr:`units`.

@@ -107,6 +107,7 @@ class SteadyLateralAccelGain(YawRateGain):
 
     id = "steady_lateral_accel_gain"
     units = "m/s**2"
+    reads = ("yaw_rate_gain", "speed")
 
     def compute(self, responses):
         return np.asarray(responses["yaw_rate_gain"]) * np.asarray(responses["speed"])
@@ -187,3 +188,54 @@ def test_catalogue_units_connect_to_the_group(ref):
     assert prob.get_val("v.roll_gain")[0] == pytest.approx(direct["roll_gain"][0], rel=1e-12)
     assert prob.get_val("v.yaw_rate_gain")[0] == pytest.approx(direct["yaw_rate_gain"][0],
                                                                rel=1e-12)
+
+
+def _declared_inputs(comp: om.ExplicitComponent, output: str) -> set[str]:
+    """Inputs of ``comp`` whose partials of ``output`` are declared (after setup)."""
+    prefix = f"{comp.pathname}."
+    return {wrt[len(prefix):] for of, wrt in comp._subjacs_info
+            if of == prefix + output and wrt != prefix + output}
+
+
+class UndeclaredSteadyLateralAccelGain(SteadyLateralAccelGain):
+    """As a third-party plugin written before plugin API 1.2: no ``reads``."""
+
+    id = "undeclared_lateral_accel_gain"
+    reads = None
+
+
+def test_metrics_comp_declares_only_the_responses_each_metric_reads(ref):
+    metrics = [RollGain(), SteadyLateralAccelGain(), UndeclaredSteadyLateralAccelGain()]
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("m", MetricsComp(metrics=metrics, vec_size=3))
+    prob.setup()
+    prob.final_setup()
+    comp = prob.model.m
+    assert _declared_inputs(comp, "roll_gain") == {"response:roll_gain"}
+    assert _declared_inputs(comp, "steady_lateral_accel_gain") == {
+        "response:yaw_rate_gain", "response:speed"}
+    # the default for an overridden compute without ``reads`` is every response (dense)
+    undeclared = _declared_inputs(comp, "undeclared_lateral_accel_gain")
+    assert len(undeclared) == len(comp._response_units) and "response:roll_gain" in undeclared
+    gain, speed = np.array([0.3, 0.25, 0.2]), np.array([20.0, 22.2, 30.0])
+    prob.set_val("m.response:yaw_rate_gain", gain)
+    prob.set_val("m.response:speed", speed)
+    prob.run_model()
+    J = prob.compute_totals(["m.undeclared_lateral_accel_gain"],
+                            ["m.response:yaw_rate_gain", "m.response:roll_gain"])
+    np.testing.assert_allclose(
+        J["m.undeclared_lateral_accel_gain", "m.response:yaw_rate_gain"], np.diag(speed),
+        rtol=1e-8)
+    np.testing.assert_array_equal(
+        J["m.undeclared_lateral_accel_gain", "m.response:roll_gain"], np.zeros((3, 3)))
+
+
+def test_metric_reading_an_unknown_response_is_a_clear_error():
+    class Bad(SteadyLateralAccelGain):
+        id = "bad"
+        reads = ("yaw_rate_gain", "no_such_response")
+
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("m", MetricsComp(metrics=[Bad()], vec_size=1))
+    with pytest.raises(ValueError, match=r"reads.*\['no_such_response'\]"):
+        prob.setup()

@@ -77,6 +77,13 @@ TRANSIENT_UNUSED = (
 """Inputs :func:`model.transient_responses` does not use."""
 
 
+def _depends(value: np.ndarray, h: float, scale: float) -> bool:
+    """Whether a complex-step probe ``value`` (step ``h`` on an input of size ``scale``)
+    shows a relative sensitivity above 1e-10."""
+    slope = np.abs(np.imag(value) / h) * scale
+    return bool(np.any(slope > 1e-10 * np.maximum(np.abs(np.real(value)), 1e-30)))
+
+
 class _PopulationComp(om.ExplicitComponent, abc.ABC):
     """A component whose outputs for design ``i`` depend only on the inputs of design ``i``."""
 
@@ -153,7 +160,11 @@ class SteadyStateComp(_PopulationComp):
         return steady_responses(p, self.options["config"])
 
     def _dependencies(self) -> set[tuple[str, str]]:
-        """Probe the sparsity at the reference vehicle by complex step (one design)."""
+        """Probe the sparsity at the reference vehicle by complex step (one design).
+
+        A pair counts as dependent when the relative sensitivity ``|dy/dx| x / |y|`` is
+        above 1e-10 (round-off of the complex step leaves ~1e-20 on independent pairs).
+        """
         base = {k: np.array([REFERENCE_SI[k]], dtype=complex) for k in ALL_INPUTS}
         pairs = set()
         for wrt in self._wrt:
@@ -161,7 +172,9 @@ class SteadyStateComp(_PopulationComp):
             p[wrt] = p[wrt] + 1e-30j * max(abs(REFERENCE_SI[wrt]), 1.0)
             with np.errstate(all="ignore"):
                 out = self._evaluate(p)
-            pairs |= {(name, wrt) for name in self.OUTPUTS if np.any(np.imag(out[name]) != 0)}
+            h = 1e-30 * max(abs(REFERENCE_SI[wrt]), 1.0)
+            pairs |= {(name, wrt) for name in self.OUTPUTS
+                      if _depends(out[name], h, max(abs(REFERENCE_SI[wrt]), 1.0))}
         return pairs
 
 
@@ -205,7 +218,9 @@ class MetricsComp(om.ExplicitComponent):
         reason instead of flagging (default True).
 
     Inputs: ``response:<name>`` for ``speed`` (m/s) and every output of
-    :class:`SteadyStateComp` and :class:`TransientComp`. Outputs: one per metric id (the
+    :class:`SteadyStateComp` and :class:`TransientComp`. Each metric's derivatives are
+    declared (diagonal, central differences) only with respect to the responses it reads
+    (:meth:`~mdo_handling.plugin_api.Metric.responses_read`). Outputs: one per metric id (the
     plugin's units; ``nan`` for infeasible designs), ``infeasible`` (1.0 = infeasible),
     ``infeasible_<check>``, and ``infeasible_count`` (shape (1,)).
     """
@@ -222,17 +237,23 @@ class MetricsComp(om.ExplicitComponent):
             default = REFERENCE_SI["speed"] if name == "speed" else 1.0
             self.add_input(f"response:{name}", np.full(n, default), units=units)
         rows = np.arange(n)
+        self._reads = {}
         for m in self.options["metrics"]:
             self.add_output(m.id, np.ones(n), units=m.units if m.units != "unitless" else None)
-            for name in self._response_units:
+            self._reads[m.id] = m.responses_read(tuple(self._response_units))
+            for name in self._reads[m.id]:
                 self.declare_partials(m.id, f"response:{name}", rows=rows, cols=rows)
+        # per response, the metrics that read it (the columns of the sparse Jacobian)
+        self._readers = {name: [m for m in self.options["metrics"] if name in self._reads[m.id]]
+                         for name in self._response_units}
         for check in (*feasibility.CHECKS, ""):
             self.add_output(f"infeasible_{check}".rstrip("_"), np.zeros(n))
         self.add_output("infeasible_count", 0.0)
 
-    def _values(self, responses: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-        return {m.id: np.asarray(m.compute(responses), dtype=float)
-                for m in self.options["metrics"]}
+    def _values(self, responses: Mapping[str, np.ndarray], metrics=None
+                ) -> dict[str, np.ndarray]:
+        metrics = self.options["metrics"] if metrics is None else metrics
+        return {m.id: np.asarray(m.compute(responses), dtype=float) for m in metrics}
 
     def compute(self, inputs, outputs) -> None:
         responses = {k: np.asarray(inputs[f"response:{k}"]) for k in self._response_units}
@@ -254,16 +275,18 @@ class MetricsComp(om.ExplicitComponent):
     def compute_partials(self, inputs, partials) -> None:
         responses = {k: np.array(inputs[f"response:{k}"], dtype=float)
                      for k in self._response_units}
-        for name in self._response_units:
+        for name, readers in self._readers.items():
+            if not readers:
+                continue
             x = responses[name].copy()
             h = 1e-6 * np.maximum(np.abs(x), 1e-8)
             with np.errstate(all="ignore"):
                 responses[name] = x + h
-                up = self._values(responses)
+                up = self._values(responses, readers)
                 responses[name] = x - h
-                down = self._values(responses)
+                down = self._values(responses, readers)
             responses[name] = x
-            for m in self.options["metrics"]:
+            for m in readers:
                 partials[m.id, f"response:{name}"] = (up[m.id] - down[m.id]) / (2.0 * h)
 
 

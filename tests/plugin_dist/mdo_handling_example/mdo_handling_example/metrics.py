@@ -23,6 +23,7 @@ class LateralAccelGain(Metric):
     direction = "max"
     attributes = {"sporty": +1}
     reference_value = 1.21  # Table 8: 0.307 1/s at 80 km/h -> 22.2*0.307/9.81*1.745
+    reads = ("yaw_rate_gain", "speed")  # the responses compute() uses (sparse derivatives)
 
     def compute(self, responses):
         """Return ``V * yaw_rate_gain`` in g per 100 deg (yaw-rate gain in 1/s, V in m/s)."""
