@@ -118,7 +118,9 @@ def cornering_stiffness(
 
     ``BCD = a3 sin(2 atan(Z / a4)) (1 - a5 |gamma|)`` with ``Z = fz_n / 1000`` in kN. This
     is the slope of the lateral force at zero effective slip ``alpha + SH = 0`` (at zero
-    camber: at zero slip angle).
+    camber: at zero slip angle). Evaluated as ``sin(2 atan u) = 2 u / (1 + u**2)``
+    (double-angle formula with ``tan(theta) = u``), which needs no transcendental function
+    on the (designs x time samples) load histories of the disturbance scenarios.
 
     Parameters
     ----------
@@ -133,18 +135,25 @@ def cornering_stiffness(
     a5 : array_like, optional
         Camber reduction of the stiffness, 1/deg.
     """
-    z = np.asarray(fz_n) * KN_PER_N
-    return a3 * np.sin(2.0 * np.arctan(z / a4)) * (1.0 - a5 * _cabs(gamma_deg))
+    u = np.asarray(fz_n) * (KN_PER_N / np.asarray(a4))
+    den = u * u
+    den += 1.0
+    stiffness = u / den * (2.0 * np.asarray(a3))
+    if np.ndim(gamma_deg) == 0 and np.real(gamma_deg) == 0.0 and np.imag(gamma_deg) == 0.0:
+        return stiffness
+    return stiffness * (1.0 - a5 * _cabs(gamma_deg))
 
 
 def cornering_stiffness_load_slope(fz_n: ArrayLike, a3: ArrayLike, a4: ArrayLike) -> np.ndarray:
     """Return dC/dFz of the zero-camber cornering stiffness, (N/deg)/N per tire.
 
     ``d/dZ [a3 sin(2 atan(Z/a4))] = a3 cos(2 atan(Z/a4)) * 2 / (a4 (1 + (Z/a4)**2))``
-    per kN, divided by 1000 for per N. Negative beyond the peak load ``a4``.
+    per kN, divided by 1000 for per N. Negative beyond the peak load ``a4``. With
+    ``cos(2 atan u) = (1 - u**2) / (1 + u**2)``.
     """
     u = np.asarray(fz_n) * KN_PER_N / a4
-    return a3 * np.cos(2.0 * np.arctan(u)) * 2.0 / (a4 * (1.0 + u**2)) * KN_PER_N
+    w = 1.0 + u * u
+    return a3 * ((1.0 - u * u) / w) * 2.0 / (a4 * w) * KN_PER_N
 
 
 def cornering_stiffness_load_curvature(
@@ -157,11 +166,13 @@ def cornering_stiffness_load_curvature(
     ``+-dF`` leaves the axle with ``2 C(F0) - 2 C2 dF**2``: each tire loses ``C2 dF**2``,
     the term of B.15. For ``C = a3 sin(2 theta)``, ``theta = atan(u)``, ``u = Z/a4``:
     ``dC/du = 2 a3 cos(2 theta) / (1 + u**2)`` and
-    ``d2C/du2 = -4 a3 [sin(2 theta) + u cos(2 theta)] / (1 + u**2)**2``.
+    ``d2C/du2 = -4 a3 [sin(2 theta) + u cos(2 theta)] / (1 + u**2)**2``, with the
+    double-angle forms ``sin(2 theta) = 2 u / (1 + u**2)``, ``cos(2 theta) = (1 - u**2) /
+    (1 + u**2)``.
     """
     u = np.asarray(fz_n) * KN_PER_N / a4
-    th2 = 2.0 * np.arctan(u)
-    d2c_du2 = -4.0 * a3 * (np.sin(th2) + u * np.cos(th2)) / (1.0 + u**2) ** 2
+    w = 1.0 + u * u
+    d2c_du2 = -4.0 * a3 * ((2.0 * u + u * (1.0 - u * u)) / w) / w**2
     return -0.5 * d2c_du2 * (KN_PER_N / a4) ** 2
 
 
