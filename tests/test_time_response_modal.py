@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from components.vehicle_metrics import time_response as tr
 
@@ -68,3 +69,32 @@ def test_modal_and_exponential_paths_agree_on_the_vehicle(monkeypatch):
     stepped = tr.simulate_linear(ss.A, ss.B, u, 0.005)
     assert np.abs(modal).max() > 0
     np.testing.assert_allclose(modal, stepped, rtol=1e-8, atol=1e-10 * np.abs(stepped).max())
+
+
+@pytest.mark.parametrize("box", ["optimization", "doe"])
+def test_block_solution_equals_the_stepping_reference_over_table_22(box):
+    """Every output of the vehicle model, blocks vs step-by-step (issue 16): the shipped
+    vehicle and a Latin hypercube of every design variable over Table 22's bounds
+    (``optimization``) or Table 25's DOE range (``doe``)."""
+    from scipy.stats import qmc
+
+    from components.vehicle_metrics.model import evaluate
+    from components.vehicle_metrics.parameters import ALL_INPUTS
+    from mdo_handling.population import bounds, model_inputs
+    from mdo_handling.variables import DESIGN_VARIABLES
+    from mdo_handling.vehicle import load_vehicle
+
+    root = Path(tr.__file__).resolve().parents[2]
+    base = load_vehicle(root / "studies/vehicles/rwd_coupe_reference.yaml").model_inputs()
+    names = [k for k, v in DESIGN_VARIABLES.items() if k in ALL_INPUTS and v.lower is not None]
+    box = bounds(names, box)
+    X = box[:, 0] + qmc.LatinHypercube(d=len(names), rng=3).random(24) * (box[:, 1] - box[:, 0])
+    p = model_inputs(base, names, X)
+    p = {k: np.concatenate([np.asarray(base[k], float).reshape(-1)[:1], v]) for k, v in p.items()}
+    blocks = evaluate(p)
+    with tr.reference_path():
+        stepped = evaluate(p)
+    np.testing.assert_array_equal(blocks["infeasible"], stepped["infeasible"])
+    assert np.isfinite(blocks["roll_overshoot"][0])  # the shipped vehicle is feasible
+    for key, value in stepped.items():
+        np.testing.assert_allclose(blocks[key], value, rtol=1e-9, atol=1e-12, err_msg=key)

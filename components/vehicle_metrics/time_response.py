@@ -9,10 +9,25 @@ population at once (``scipy.linalg.expm`` on stacked matrices).
 Step steer (ISO 7401, Appendix C): at constant speed the steering-wheel angle ramps from
 zero to ``theta_0`` in ``ramp_time`` (ISO 7401: 10-90 % rise within 0.15 s) and is held;
 ``theta_0`` gives the steady lateral acceleration ``a_y0`` (0.4 g, Appendix C).
+
+Two implementations of the same exact recursion (:func:`simulate_linear`):
+
+* the default: the closed-form solution of the modal recursion on blocks of samples
+  (:func:`_simulate_modal_blocks`), a few array operations per block of hundreds of
+  samples for the whole population;
+* the reference (inside :func:`reference_path`): one modal step per sample
+  (:func:`_simulate_modal`), the implementation before issue 16, kept to check the default
+  against (tests, ``benchmarks/bench_vehicle_metrics.py``).
+
+Designs whose eigenvector matrix is ill-conditioned take the matrix-exponential recursion
+(:func:`_simulate_stepping`) in both.
 """
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,6 +49,24 @@ def discretize(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, ...
     M[:, ns:ns + nu, ns + nu:] = np.eye(nu)
     F = expm(M)
     return F[:, :ns, :ns], F[:, :ns, ns:ns + nu], F[:, :ns, ns + nu:]
+
+
+_REFERENCE_PATH = contextvars.ContextVar("reference_time_stepping", default=False)
+
+
+@contextlib.contextmanager
+def reference_path() -> Iterator[None]:
+    """Within this context every time response is stepped sample by sample (the reference).
+
+    Every caller of :func:`simulate_linear` (step steer, single-bump and wheel-hop
+    simulations) then runs the pre-issue-16 implementation, so the whole model can be
+    compared against it in one process.
+    """
+    token = _REFERENCE_PATH.set(True)
+    try:
+        yield
+    finally:
+        _REFERENCE_PATH.reset(token)
 
 
 MODAL_CONDITION_LIMIT = 1e6
@@ -111,6 +144,131 @@ def _simulate_modal(lam: np.ndarray, V: np.ndarray, B: np.ndarray, u: np.ndarray
     return y
 
 
+BLOCK_EXPONENT = 300.0
+"""Largest ``|Re(lambda)| dt L`` of a block of ``L`` samples: the block's growth factors
+``e^(-lambda dt j)`` stay below ``e^300 ~ 1e130``, far from overflow."""
+
+BLOCK_SAMPLES = 128
+"""Samples per block (fewer where :data:`BLOCK_EXPONENT` requires)."""
+
+BLOCK_ELEMENTS = 1 << 15
+"""Modal states (designs x modes x samples) per block: 512 kB of complex values, so that
+a block's arithmetic stays in the processor cache."""
+
+
+def _simulate_modal_blocks(lam: np.ndarray, V: np.ndarray, B: np.ndarray, u: np.ndarray,
+                           dt: float, C: np.ndarray) -> np.ndarray:
+    """The recursion of :func:`_simulate_modal` solved in closed form on blocks: ``C x``.
+
+    Each mode obeys ``q[k+1] = d q[k] + f[k]`` with ``d = e^(lam h)`` and the forcing
+    ``f[k] = h (phi1 - phi2) b u[k] + h phi2 b u[k+1]``, so from the state ``q[s]`` at the
+    start of a block
+
+    ``q[s + j] = d^j (q[s] + sum_{i=1..j} d^(-i) f[s + i - 1])``,  ``j = 1..L``,
+
+    a cumulative sum along the block for every design and mode at once (``d^j`` as a
+    cumulative product, relative error below ``j`` ulps). The block length keeps ``|d|^(-L)`` below
+    ``e^300`` (:data:`BLOCK_EXPONENT`; the terms grow geometrically, so the sum is as
+    accurate as the step-by-step recursion); designs are processed in chunks of similar
+    fastest mode so that a block (:data:`BLOCK_SAMPLES`, :data:`BLOCK_ELEMENTS`) stays in
+    the processor cache. A design with a very fast mode gets short blocks, down to the
+    step-by-step recursion in the limit.
+    """
+    active = np.flatnonzero(np.any(u != 0.0, axis=(0, 1)))
+    n, K = u.shape[0], u.shape[1]
+    y = np.zeros((n, K, C.shape[1]))
+    if active.size == 0 or K < 2:
+        return y
+    modes = lam.shape[1]
+    phi1, phi2 = _phi_functions(lam * dt)
+    Bm = np.linalg.solve(V, B[:, :, active].astype(complex))
+    g0 = ((dt * (phi1 - phi2))[:, :, None] * Bm).transpose(0, 2, 1)  # (N, m, modes)
+    g1 = ((dt * phi2)[:, :, None] * Bm).transpose(0, 2, 1)
+    # Re(out q) as one real product: q viewed as (re, im) pairs against (Re out, -Im out)
+    out = np.matmul(C.astype(complex), V)  # (N, p, modes)
+    weights = np.stack([out.real, -out.imag], axis=-1).reshape(n, C.shape[1], 2 * modes)
+    weights = np.ascontiguousarray(weights.transpose(0, 2, 1))  # (N, 2 modes, p)
+    ua = u[:, :, active]  # (N, K, m)
+    decay = np.exp(lam * dt)
+    rate = np.max(np.abs(np.real(lam)), axis=1) * dt
+    order = np.argsort(rate)  # designs of similar block length together
+    per_chunk = max(1, BLOCK_ELEMENTS // (modes * BLOCK_SAMPLES))
+    for start in range(0, n, per_chunk):
+        rows = order[start:start + per_chunk]
+        fastest = float(rate[rows].max())
+        length = int(BLOCK_EXPONENT / fastest) if fastest > 0.0 else K
+        length = max(1, min(K - 1, BLOCK_SAMPLES, length))
+        y[rows] = _blocks(decay[rows], g0[rows], g1[rows], weights[rows], ua[rows], length)
+    return y
+
+
+def _blocks(decay: np.ndarray, g0: np.ndarray, g1: np.ndarray, weights: np.ndarray,
+            ua: np.ndarray, length: int) -> np.ndarray:
+    """Blocks of ``length`` samples of :func:`_simulate_modal_blocks` for some designs.
+
+    Complex arrays are handled as interleaved (re, im) real arrays where a product is a
+    matrix product: numpy's stacked real matrix products are fast, its complex ones of
+    these small sizes are not.
+    """
+    n, K, modes = ua.shape[0], ua.shape[1], decay.shape[1]
+    y = np.zeros((n, K, weights.shape[2]))
+    # forcing f[k] = [u[k], u[k+1]] @ [g0; g1] as one real product into the (re, im) view
+    gains = np.concatenate([g0, g1], axis=1)  # (n, 2m, modes) complex
+    gains = np.stack([gains.real, gains.imag], axis=-1).reshape(n, gains.shape[1], 2 * modes)
+    pairs = np.concatenate([ua[:, :-1], ua[:, 1:]], axis=2)  # (n, K - 1, 2m)
+    grow = np.cumprod(np.broadcast_to(decay[:, None, :], (n, length, modes)), axis=1)  # d^j
+    shrink = 1.0 / grow
+    q = np.zeros((n, 1, modes), dtype=complex)
+    f = np.empty((n, length, modes), dtype=complex)  # (design, sample, mode)
+    for s in range(0, K - 1, length):
+        m = min(length, K - 1 - s)
+        fb = f[:, :m]
+        np.matmul(pairs[:, s:s + m], gains, out=fb.view(float))
+        fb *= shrink[:, :m]
+        np.cumsum(fb, axis=1, out=fb)
+        fb += q
+        fb *= grow[:, :m]
+        np.matmul(fb.view(float), weights, out=y[:, s + 1:s + 1 + m])
+        q = fb[:, m - 1:m].copy()
+    return y
+
+
+def balancing_scale(A: np.ndarray, sweeps: int = 40) -> np.ndarray:
+    """Return diagonal scalings ``s`` ``(N, n)`` that balance every ``A[i]`` ``(N, n, n)``.
+
+    The row/column norm balancing of Parlett & Reinsch (Numer. Math. 13, 1969; LAPACK
+    ``xGEBAL`` without permutation, as ``scipy.linalg.matrix_balance``) for the whole
+    population at once: sweeps over the states scale state ``i`` by the power of two that
+    brings its off-diagonal column and row 1-norms closest, until no scaling reduces
+    their sum by 5 %. ``diag(s)^-1 A diag(s)`` is the balanced matrix.
+    """
+    n_states = A.shape[1]
+    M = np.abs(np.real(A)).copy()
+    idx = np.arange(n_states)
+    M[:, idx, idx] = 0.0
+    s = np.ones(A.shape[:2])
+    for _ in range(sweeps):
+        changed = False
+        for i in range(n_states):
+            c = M[:, :, i].sum(axis=1)
+            r = M[:, i, :].sum(axis=1)
+            ok = (c > 0.0) & (r > 0.0)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                f = np.where(ok, np.exp2(np.round(0.5 * np.log2(np.where(ok, r / c, 1.0)))),
+                             1.0)
+            apply = ok & ((c * f + r / f) < 0.95 * (c + r))
+            if not apply.any():
+                continue
+            changed = True
+            f = np.where(apply, f, 1.0)
+            s[:, i] *= f
+            M[:, :, i] *= f[:, None]
+            M[:, i, :] /= f[:, None]
+        if not changed:
+            break
+    return s
+
+
 def simulate_linear(A: np.ndarray, B: np.ndarray, u: np.ndarray, dt: float,
                     C: np.ndarray | None = None) -> np.ndarray:
     """Return the output histories ``C x`` ``(N, K, p)`` of ``x' = A x + B u`` from rest.
@@ -119,17 +277,23 @@ def simulate_linear(A: np.ndarray, B: np.ndarray, u: np.ndarray, dt: float,
     ``C`` ``(N, p, n)`` selects the outputs (default: the whole state). After a diagonal
     balancing of ``A`` (``scipy.linalg.matrix_balance``), designs whose balanced matrix
     has a well-conditioned eigenvector matrix (condition number below
-    :data:`MODAL_CONDITION_LIMIT`) are stepped in modal coordinates, the others through
+    :data:`MODAL_CONDITION_LIMIT`) are solved in modal coordinates, the others through
     the matrix exponential of :func:`discretize`; both are the same exact recursion.
+    The modal solution is :func:`_simulate_modal_blocks` (balancing by
+    :func:`balancing_scale`), or one step per sample inside :func:`reference_path`.
     """
     A, B, u = np.real(A), np.real(B), np.real(u)
     if C is None:
         C = np.broadcast_to(np.eye(A.shape[1]), A.shape)
     C = np.real(C)
     y = np.zeros((*u.shape[:2], C.shape[1]))
+    reference = _REFERENCE_PATH.get()
     # diagonal similarity scaling x = D x_b (forces in N beside angles in rad), so that the
     # eigenvector condition number measures the modes, not the units
-    s = np.stack([matrix_balance(a, permute=False, separate=True)[1][0] for a in A])
+    if reference:
+        s = np.stack([matrix_balance(a, permute=False, separate=True)[1][0] for a in A])
+    else:
+        s = balancing_scale(A)
     A = A / s[:, :, None] * s[:, None, :]
     B = B / s[:, :, None]
     C = C * s[:, None, :]
@@ -137,8 +301,11 @@ def simulate_linear(A: np.ndarray, B: np.ndarray, u: np.ndarray, dt: float,
     with np.errstate(all="ignore"):
         cond = np.linalg.cond(V)
     modal = np.isfinite(cond) & (cond < MODAL_CONDITION_LIMIT)
+    solve = _simulate_modal if reference else _simulate_modal_blocks
+    if modal.all():
+        return solve(lam, V, B, u, dt, C)
     if modal.any():
-        y[modal] = _simulate_modal(lam[modal], V[modal], B[modal], u[modal], dt, C[modal])
+        y[modal] = solve(lam[modal], V[modal], B[modal], u[modal], dt, C[modal])
     if (~modal).any():
         y[~modal] = _simulate_stepping(A[~modal], B[~modal], u[~modal], dt, C[~modal])
     return y
