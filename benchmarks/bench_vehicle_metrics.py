@@ -1,18 +1,27 @@
-"""Throughput of the whole vehicle-level model: population at once vs a per-design loop.
+"""Throughput of the whole vehicle-level model: new vs reference time responses, population
+vs per-design loop, measured side by side in one process.
 
-Both sides run the OpenMDAO group :class:`components.vehicle_metrics.components.
+Every run is the OpenMDAO group :class:`components.vehicle_metrics.components.
 VehicleMetricsGroup` with every installed metric plugin (steady state, linear transient
 model with frequency responses, step steer and single-bump simulations, metrics):
 
-* population: one ``run_model`` of a group with ``vec_size = N``;
+* new: one ``run_model`` of a group with ``vec_size = N`` (time responses solved by blocks,
+  :func:`components.vehicle_metrics.time_response.simulate_linear`);
+* reference: the same run inside ``time_response.reference_path()`` (every time response
+  stepped sample by sample, the implementation before issue 16);
 * loop: a ``vec_size = 1`` group run once per design (what a GA evaluating one individual
-  per model run, like OpenMDAO's SimpleGADriver, does). The loop's rate is measured on
-  ``min(N, --loop-max)`` designs: its cost per design does not depend on N.
+  per model run, like OpenMDAO's SimpleGADriver, does), measured on ``min(N, --loop-max)``
+  designs (its cost per design does not depend on N).
 
-Designs are sampled with a seeded Latin hypercube over Table 22's bounds of a few
-subsystem variables around the reference vehicle.
+Rates are designs per CPU second (``time.process_time``: less sensitive than wall time to
+the other jobs on a shared machine; the wall-time ratio is printed too). ``max rel diff``
+is the largest relative difference of any metric between new and reference.
 
-Run: ``python benchmarks/bench_vehicle_metrics.py [--sizes 1 100 1000] [--loop-max 50]``
+Designs: a seeded Latin hypercube over Table 22's bounds of every design variable around
+the reference vehicle.
+
+Run: ``python benchmarks/bench_vehicle_metrics.py [--sizes 1 100 1000 10000]
+[--loop-max 50]``
 """
 
 from __future__ import annotations
@@ -23,33 +32,26 @@ from pathlib import Path
 
 import numpy as np
 import openmdao.api as om
-from openmdao.utils.units import convert_units
 from scipy.stats import qmc
 
+from components.vehicle_metrics import time_response
 from components.vehicle_metrics.components import VehicleMetricsGroup
 from components.vehicle_metrics.parameters import ALL_INPUTS
 from mdo_handling.api import metric_definitions
+from mdo_handling.population import bounds, model_inputs
 from mdo_handling.variables import DESIGN_VARIABLES
 from mdo_handling.vehicle import load_vehicle
 
 REFERENCE = Path(__file__).resolve().parents[1] / "studies/vehicles/rwd_coupe_reference.yaml"
-SAMPLED = ("roll_stiffness_dist_front", "steering_ratio", "tire_a3", "relaxation_length",
-           "roll_steer_front", "mechanical_trail")
+SAMPLED = tuple(k for k, v in DESIGN_VARIABLES.items() if k in ALL_INPUTS and v.lower is not None)
 
 
 def designs(n: int, seed: int = 0) -> dict[str, np.ndarray]:
     """Return ``n`` designs (SI) around the reference, sampled in Table 22's bounds."""
-    base = load_vehicle(REFERENCE).model_inputs()
-    sample = qmc.LatinHypercube(d=len(SAMPLED), seed=seed).random(n)
-    out = {k: np.repeat(v, n) for k, v in base.items()}
-    for j, name in enumerate(SAMPLED):
-        var = DESIGN_VARIABLES[name]
-        lo, hi = var.lower, var.upper
-        values = lo + sample[:, j] * (hi - lo)
-        si = ALL_INPUTS[name][0]
-        out[name] = values if var.units is None or si is None else np.array(
-            [convert_units(v, var.units, si) for v in values])
-    return out
+    box = bounds(SAMPLED)
+    unit = qmc.LatinHypercube(d=len(SAMPLED), rng=seed).random(n)
+    return model_inputs(load_vehicle(REFERENCE).model_inputs(), SAMPLED,
+                        box[:, 0] + unit * (box[:, 1] - box[:, 0]))
 
 
 def problem(n: int, metrics) -> om.Problem:
@@ -61,46 +63,74 @@ def problem(n: int, metrics) -> om.Problem:
     return prob
 
 
-def run_population(p: dict[str, np.ndarray], metrics) -> tuple[float, np.ndarray]:
+def _timed_run(prob: om.Problem, reference: bool) -> tuple[float, float]:
+    """Run the model; return (CPU s, wall s)."""
+    c, t = time.process_time(), time.perf_counter()
+    if reference:
+        with time_response.reference_path():
+            prob.run_model()
+    else:
+        prob.run_model()
+    return time.process_time() - c, time.perf_counter() - t
+
+
+def run_population(p: dict[str, np.ndarray], metrics, reference: bool = False
+                   ) -> tuple[float, float, dict[str, np.ndarray]]:
+    """One population run; (CPU s, wall s, metric values)."""
     n = len(p["speed"])
     prob = problem(n, metrics)
     for k, v in p.items():
         prob.set_val(k, v)
-    t = time.perf_counter()
-    prob.run_model()
-    return time.perf_counter() - t, prob.get_val("yaw_rate_gain").copy()
+    prob.final_setup()
+    cpu, wall = _timed_run(prob, reference)
+    return cpu, wall, {m.id: prob.get_val(m.id).copy() for m in metrics}
 
 
 def run_loop(p: dict[str, np.ndarray], metrics, count: int) -> tuple[float, np.ndarray]:
+    """``count`` single-design runs; (CPU s, yaw-rate gains)."""
     prob = problem(1, metrics)
     out = np.empty(count)
-    t = time.perf_counter()
+    c = time.process_time()
     for i in range(count):
         for k, v in p.items():
             prob.set_val(k, v[i:i + 1])
         prob.run_model()
         out[i] = prob.get_val("yaw_rate_gain")[0]
-    return time.perf_counter() - t, out
+    return time.process_time() - c, out
+
+
+def max_relative_difference(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> float:
+    """Largest ``|a - b| / max(|b|, 1e-12)`` over every metric (nan where both are nan)."""
+    worst = 0.0
+    for k in b:
+        d = np.abs(a[k] - b[k]) / np.maximum(np.abs(b[k]), 1e-12)
+        d = d[~(np.isnan(a[k]) & np.isnan(b[k]))]
+        worst = max(worst, float(np.max(d)) if d.size else 0.0)
+    return worst
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sizes", type=int, nargs="+", default=[1, 100, 1000])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[1, 100, 1000, 10000])
     parser.add_argument("--loop-max", type=int, default=50)
     args = parser.parse_args()
     metrics = metric_definitions(with_attributes_only=False)
     run_population(designs(2), metrics)  # warm-up (imports, caches)
-    print(f"{'N':>6} {'population [designs/s]':>24} {'loop [designs/s]':>18} "
-          f"{'speed-up':>9} {'max |diff|':>11}")
+    print(f"{'N':>6} {'new [1/s]':>10} {'ref [1/s]':>10} {'new/ref':>8} {'wall':>6} "
+          f"{'loop [1/s]':>11} {'pop/loop':>9} {'max rel diff':>13} {'infeasible':>10}")
     for n in args.sizes:
         p = designs(n)
-        t_pop, pop = run_population(p, metrics)
+        cpu_new, wall_new, new = run_population(p, metrics)
+        cpu_ref, wall_ref, ref = run_population(p, metrics, reference=True)
         count = min(n, args.loop_max)
-        t_loop, loop = run_loop(p, metrics, count)
-        rate_pop, rate_loop = n / t_pop, count / t_loop
-        diff = float(np.nanmax(np.abs(pop[:count] - loop))) if count else 0.0
-        print(f"{n:>6} {rate_pop:>24.1f} {rate_loop:>18.1f} {rate_pop / rate_loop:>9.1f} "
-              f"{diff:>11.2e}")
+        cpu_loop, loop = run_loop(p, metrics, count)
+        rate_new, rate_ref, rate_loop = n / cpu_new, n / cpu_ref, count / cpu_loop
+        agree = np.allclose(loop, new["yaw_rate_gain"][:count], rtol=1e-12, equal_nan=True)
+        print(f"{n:>6} {rate_new:>10.1f} {rate_ref:>10.1f} {rate_new / rate_ref:>8.2f} "
+              f"{wall_ref / wall_new:>6.2f} {rate_loop:>11.1f} {rate_new / rate_loop:>9.1f} "
+              f"{max_relative_difference(new, ref):>13.1e} "
+              f"{int(np.isnan(new['yaw_rate_gain']).sum()):>10d}"
+              + ("" if agree else "  (loop differs!)"), flush=True)
 
 
 if __name__ == "__main__":

@@ -224,7 +224,8 @@ class ArrayGA:
         for _ in range(MAX_MATINGS):
             if len(off) >= n:
                 break
-            new = self._mate(n - len(off))
+            # a tenth more than missing, so that the few duplicates rarely cost another round
+            new = self._mate(math.ceil(1.1 * (n - len(off))))
             if self.eliminate_duplicates:
                 new = distinct_rows(new, self.pop_x, off)
             off = np.vstack([off, new[: n - len(off)]])
