@@ -157,3 +157,21 @@ def test_warm_start_radius_samples_the_population_about_the_warm_row():
         vectorized=True, pop_size=20, max_gen=1, seed=0, disp=False), vec_size=20),
         initial_population={"p.x": warm})
     assert np.ptp(wide.population_x[:, 0]) > 4 * np.ptp(X[:, 0])
+
+
+def test_array_duplicate_rule_is_pymoos():
+    """engine.distinct_rows keeps exactly the rows pymoo's DefaultDuplicateElimination keeps."""
+    from pymoo.core.duplicate import DefaultDuplicateElimination
+    from pymoo.core.population import Population
+
+    from mdo_handling.ga.engine import distinct_rows
+
+    rng = np.random.default_rng(0)
+    X = rng.uniform(-1.0, 1.0, (30, 3))
+    X[[4, 9, 17]] = X[2]  # repeats of an earlier row
+    parents = rng.uniform(-1.0, 1.0, (20, 3))
+    parents[5] = X[11]  # an offspring equal to a parent
+    kept = distinct_rows(X, parents)
+    expected = DefaultDuplicateElimination().do(Population.new(X=X), Population.new(X=parents))
+    np.testing.assert_array_equal(kept, expected.get("X"))
+    assert len(kept) == 26
