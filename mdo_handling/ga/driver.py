@@ -2,8 +2,9 @@
 
 The genetic algorithms of the dissertation's framework (§4.5 "Genetic Algorithms", case
 study 5) as an ``om.Driver``: it reads the Problem's design variables (bounds, scaling),
-objectives and constraints exactly as OpenMDAO declares them and runs pymoo's GA, NSGA-II
-or NSGA-III through pymoo's ask-and-tell interface. With ``vectorized=True`` one model run
+objectives and constraints exactly as OpenMDAO declares them and runs pymoo's GA (on plain
+arrays, :class:`~mdo_handling.ga.engine.ArrayGA`), NSGA-II or NSGA-III through an
+ask-and-tell loop (:mod:`mdo_handling.ga.engine`). With ``vectorized=True`` one model run
 evaluates a whole generation (see :mod:`mdo_handling.ga.layout` for the contract);
 otherwise each individual is one model run, so any OpenMDAO model works.
 
