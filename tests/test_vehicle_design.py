@@ -265,9 +265,10 @@ def test_recentred_coefficient_bounds_contain_the_reference_components(both_axle
     assert plain.widened_bounds == {}
     var = DESIGN_VARIABLES["aligning_torque_compliance_steer_front"]
     assert plain.bounds[var.id] == (var.lower, var.upper)
-    # the start is Table 10's value, on the scale of the realized (larger) value
+    # the start is the vehicle file's value (its components bottom-up, within 1 % of Table
+    # 10), on the scale of the larger of |Table 10| and the realized value
     assert plain.hierarchy["vehicle"].variable(var.id).initial == pytest.approx(
-        var.default / plain.scale[var.id], rel=1e-12)
+        float(load_vehicle(VEHICLE).values[var.id]) / plain.scale[var.id], rel=1e-12)
     assert plain.scale[var.id] == pytest.approx(2.858e-4, rel=1e-3)  # the axle value
 
 

@@ -169,13 +169,14 @@ def test_single_vehicle_group_raises_clear_error(ref):
 
 
 def test_catalogue_units_connect_to_the_group(ref):
-    """Design variables in the catalogue's units (Table 10) drive the group's SI inputs."""
+    """Design variables in the catalogue's units (the vehicle file's) drive the SI inputs."""
     from mdo_handling.variables import DESIGN_VARIABLES
 
+    vehicle = load_vehicle(REFERENCE)
     prob = om.Problem(reports=False)
     ivc = prob.model.add_subsystem("design", om.IndepVarComp())
     for name, var in DESIGN_VARIABLES.items():
-        ivc.add_output(name, var.default, units=var.units)
+        ivc.add_output(name, float(vehicle.values.get(name, var.default)), units=var.units)
     prob.model.add_subsystem("v", VehicleMetricsGroup(metrics=[RollGain(), YawRateGain()]))
     for name in DESIGN_VARIABLES:
         prob.model.connect(f"design.{name}", f"v.{name}")
