@@ -76,7 +76,7 @@ def _cmd_market(args: argparse.Namespace) -> int:
     file = Path(args.file)
     brands = args.brand or None
     reference = vehicle = None
-    from mdo_handling.study.loader import read_yaml
+    from mdo_handling.documents import read_yaml
 
     data, _ = read_yaml(file)
     if isinstance(data, dict) and data.get("kind") == "market_targets":

@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from mdo_handling import ATTRIBUTES
-from mdo_handling.study import load_document
-from mdo_handling.study import schema as s
+from mdo_handling import schema as s
+from mdo_handling.documents import load_document
 
 _ratings = s.section({a: s.number(f"{a} rating", minimum=1.0, maximum=5.0) for a in ATTRIBUTES})
 _percents = s.section({a: s.number(f"{a} % difference", minimum=-100.0) for a in ATTRIBUTES})
@@ -149,6 +149,6 @@ def load_market(file: str | Path) -> MarketData:
 
 
 def _fail(file: str | Path, key: str, message: str) -> None:
-    from mdo_handling.study import Problem, StudyError
+    from mdo_handling.schema import Problem, StudyError
 
     raise StudyError([Problem(str(file), None, key, message)])

@@ -26,8 +26,9 @@ from openmdao.utils.units import convert_units
 
 import components.units  # noqa: F401  (registers the unit G)
 from components.vehicle_metrics.parameters import ALL_INPUTS
-from mdo_handling.study import StudyError, load_document
-from mdo_handling.study import schema as s
+from mdo_handling import schema as s
+from mdo_handling.documents import load_document
+from mdo_handling.schema import StudyError
 from mdo_handling.variables import DESIGN_VARIABLES
 
 VEHICLE_SCHEMA_VERSION = 1

@@ -10,13 +10,14 @@ from __future__ import annotations
 import csv
 import io
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, is_dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from mdo_handling.atomic import write_atomic
 
 
 def flatten(row: Mapping[str, Any]) -> dict[str, Any]:
@@ -45,11 +46,7 @@ def write_csv_atomic(path: str | os.PathLike, rows: Sequence[Mapping[str, Any] |
     writer = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
     writer.writeheader()
     writer.writerows(flat)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-        fh.write(buf.getvalue())
-    os.replace(tmp, path)
-    return path
+    return write_atomic(path, buf.getvalue())
 
 
 def read_history_csv(path: str | os.PathLike) -> list[dict[str, float | str]]:

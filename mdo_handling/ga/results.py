@@ -5,12 +5,13 @@ from __future__ import annotations
 import csv
 import json
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
+
+from mdo_handling.atomic import write_atomic
 
 
 @dataclass
@@ -119,19 +120,6 @@ def first_front(F: np.ndarray, cv: np.ndarray, X: np.ndarray | None = None) -> n
     return front[np.argsort(F[front, 0], kind="stable")]
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def _columns(prefix: str, values: dict) -> tuple[list[str], list[np.ndarray]]:
     names, cols = [], []
     for name, arr in values.items():
@@ -166,7 +154,7 @@ def write_run_folder(result: GAResult, folder: str | os.PathLike, prefix: str = 
         rows = [[json.dumps(h[k]) if isinstance(h[k], list) else h[k] for k in keys]
                 for h in result.history]
         files["history"] = folder / f"{prefix}_history.csv"
-        _atomic_write(files["history"], _csv_text(keys, rows))
+        write_atomic(files["history"], _csv_text(keys, rows))
     header, cols = [], []
     for pre, vals in (("dv:", result.pareto_designs), ("obj:", result.pareto_objectives),
                       ("con:", result.pareto_constraints)):
@@ -175,7 +163,7 @@ def write_run_folder(result: GAResult, folder: str | os.PathLike, prefix: str = 
         cols += c
     files["pareto"] = folder / f"{prefix}_pareto.csv"
     rows = np.column_stack(cols).tolist() if cols else []
-    _atomic_write(files["pareto"], _csv_text(header, [[repr(v) for v in r] for r in rows]))
+    write_atomic(files["pareto"], _csv_text(header, [[repr(v) for v in r] for r in rows]))
     best = {
         "algorithm": result.algorithm, "seed": result.seed, "stop_reason": result.stop_reason,
         "n_generations": result.n_generations, "n_evaluations": result.n_evaluations,
@@ -188,5 +176,5 @@ def write_run_folder(result: GAResult, folder: str | os.PathLike, prefix: str = 
         "polish": result.polish,
     }
     files["best"] = folder / f"{prefix}_best.json"
-    _atomic_write(files["best"], json.dumps(best, indent=2) + "\n")
+    write_atomic(files["best"], json.dumps(best, indent=2) + "\n")
     return {k: str(v) for k, v in files.items()}

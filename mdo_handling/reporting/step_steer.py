@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import csv
-import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
+
+from mdo_handling.atomic import write_atomic_with, write_text_atomic
 
 COLUMNS: tuple[tuple[str, str], ...] = (
     ("time", "s"),
@@ -21,29 +21,16 @@ COLUMNS: tuple[tuple[str, str], ...] = (
 """CSV columns and their units."""
 
 
-def _atomic_write(path: Path, write) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
 def write_csv(path: Path, histories: Mapping[str, np.ndarray]) -> None:
     """Write the histories (1-D arrays in the units of :data:`COLUMNS`) as CSV."""
 
-    def write(tmp: Path) -> None:
-        with tmp.open("w", newline="", encoding="utf-8") as fh:
-            w = csv.writer(fh)
-            w.writerow([f"{name} [{units}]" for name, units in COLUMNS])
-            rows = np.column_stack([histories[name] for name, _ in COLUMNS])
-            w.writerows([[f"{v:.6g}" for v in row] for row in rows])
+    def write(fh) -> None:
+        w = csv.writer(fh)
+        w.writerow([f"{name} [{units}]" for name, units in COLUMNS])
+        rows = np.column_stack([histories[name] for name, _ in COLUMNS])
+        w.writerows([[f"{v:.6g}" for v in row] for row in rows])
 
-    _atomic_write(path, write)
+    write_text_atomic(path, write)
 
 
 def plot(path: Path, histories: Mapping[str, np.ndarray], title: str,
@@ -69,5 +56,5 @@ def plot(path: Path, histories: Mapping[str, np.ndarray], title: str,
     axes[1].legend(loc="lower right")
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()
-    _atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
+    write_atomic_with(path, lambda fh: fig.savefig(fh, dpi=120, format="png"))
     plt.close(fig)

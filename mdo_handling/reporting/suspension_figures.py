@@ -15,8 +15,6 @@ coordinates are shown in mm in the axle's ISO 8855 axes (x forward, y left, z up
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -25,6 +23,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
+
+from mdo_handling.atomic import write_atomic_with
 
 VIEWS = (("Front view", 1, 2, "y (mm)"), ("Side view", 0, 2, "x (mm)"),
          ("Top view", 0, 1, "x (mm)"))
@@ -180,18 +180,7 @@ def bushing_stiffness_chart(
 
 def save_figure(fig: Figure, path: str | Path, dpi: int = 120) -> Path:
     """Write ``fig`` as PNG atomically (temporary file, then rename); return the path."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=path.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=dpi, format="png")
-        os.chmod(tmp, 0o644)  # mkstemp creates 0600; figures are for sharing
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-    return path
+    return write_atomic_with(path, lambda fh: fig.savefig(fh, dpi=dpi, format="png"))
 
 
 def write_suspension_figures(

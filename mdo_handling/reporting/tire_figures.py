@@ -9,22 +9,18 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 
 from components import tire
+from mdo_handling.atomic import write_atomic_with
 
 
 def _save(fig: Figure, path: str | os.PathLike | None, dpi: int) -> None:
     if path is None:
         return
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = target.with_name(f".{target.stem}.tmp{target.suffix or '.png'}")
-    fig.savefig(tmp, dpi=dpi, format="png")
-    os.replace(tmp, target)
+    write_atomic_with(path, lambda fh: fig.savefig(fh, dpi=dpi, format="png"))
 
 
 def lateral_force_curves(

@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mdo_handling.documents import load_document, read_yaml
+from mdo_handling.schema import Problem, StudyError
 from mdo_handling.study import schema
 from mdo_handling.study.kinds import KINDS, SCHEMA_VERSION, StudyKind, register_kind
 from mdo_handling.study.kinds import json_schema as _kinds_json_schema
-from mdo_handling.study.loader import read_yaml
-from mdo_handling.study.schema import Problem, StudyError
 
 __all__ = [
     "KINDS",
@@ -48,24 +47,14 @@ class Study:
 
 
 def _deep_merge(base: dict, override: dict) -> dict:
-    out = copy.deepcopy(base)
+    """``override`` merged over ``base``; unchanged parts are shared, not copied (validation
+    builds new containers and never changes its input)."""
+    out = dict(base)
     for key, value in override.items():
         if isinstance(value, dict) and isinstance(out.get(key), dict):
             out[key] = _deep_merge(out[key], value)
         else:
-            out[key] = copy.deepcopy(value)
-    return out
-
-
-def load_document(file: str | Path, declaration: schema.Field) -> dict[str, Any]:
-    """Read and validate a YAML data file against ``declaration``; raise :class:`StudyError`."""
-    ensure_builtin_kinds()
-    file = Path(file)
-    data, lines = read_yaml(file)
-    ctx = schema.Context(str(file), lines, file.parent.resolve())
-    out = schema.validate(data, declaration, ctx)
-    if ctx.problems:
-        raise StudyError(ctx.problems)
+            out[key] = value
     return out
 
 
@@ -90,8 +79,64 @@ def json_schema() -> dict:
     return _kinds_json_schema()
 
 
-def load_study(file: str | Path, profile: str | None = None) -> Study:
-    """Read, (optionally) apply a profile to, and validate a study file.
+def _kind_of(data: Any, ctx: schema.Context) -> StudyKind:
+    if not isinstance(data, dict):
+        ctx.add((), f"a study file must be a mapping of keys, got {schema._short(data)}")
+        raise StudyError(ctx.problems)
+    name = data.get("kind")
+    if not isinstance(name, str) or name not in KINDS:
+        import difflib
+
+        close = difflib.get_close_matches(name, KINDS, n=1) if isinstance(name, str) else []
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        ctx.add(("kind",), f"unknown or missing study kind {schema._short(name)}{hint}; "
+                f"allowed: {', '.join(sorted(KINDS))}")
+        raise StudyError(ctx.problems)
+    return KINDS[name]
+
+
+def _profiles(data: dict, ctx: schema.Context) -> dict[str, dict]:
+    profiles = data.get("profiles")
+    if profiles is None:
+        return {}
+    if not isinstance(profiles, dict):
+        ctx.add(("profiles",), f"expected a mapping of profile names to overrides, got "
+                f"{schema._short(profiles)}")
+        return {}
+    out = {}
+    for name, override in profiles.items():
+        if override is None:
+            override = {}
+        if not isinstance(override, dict):
+            ctx.add(("profiles", name), f"a profile must be a mapping of overrides, got "
+                    f"{schema._short(override)}")
+            continue
+        fixed = [k for k in ("profiles", "kind", "schema_version") if k in override]
+        if fixed:
+            ctx.add(("profiles", name, fixed[0]), f"a profile cannot change {fixed[0]!r}")
+            continue
+        out[name] = override
+    return out
+
+
+def _profile_lines(lines: dict[tuple, int], name: str) -> dict[tuple, int]:
+    """The line map of a study with profile ``name`` merged: its keys at the profile's lines."""
+    merged = dict(lines)
+    for keypath, line in lines.items():
+        if keypath[:2] == ("profiles", name) and len(keypath) > 2:
+            merged[keypath[2:]] = line
+    return merged
+
+
+def load_study(file: str | Path, profile: str | None = None, seed: int | None = None
+               ) -> Study:
+    """Read and validate a study file (every profile too), optionally applying one profile.
+
+    Validation is the run's own: the structure, then the further checks of every section
+    (names known to the registries, bounds in order, brands of the market file, referenced
+    files that load). The study is validated as written and with each of its profiles
+    merged, whether or not ``profile`` selects one, so a broken profile is found before it
+    is used.
 
     Parameters
     ----------
@@ -99,6 +144,8 @@ def load_study(file: str | Path, profile: str | None = None) -> Study:
         The study YAML.
     profile : str, optional
         Name of an entry of the study's ``profiles`` to merge over it.
+    seed : int, optional
+        Override of the study's seed (validated like the file's).
 
     Raises
     ------
@@ -109,32 +156,29 @@ def load_study(file: str | Path, profile: str | None = None) -> Study:
     file = Path(file)
     data, lines = read_yaml(file)
     ctx = schema.Context(str(file), lines, file.parent.resolve())
-    if not isinstance(data, dict):
-        raise StudyError([Problem(str(file), 1, "", "a study file must be a mapping of keys")])
-    kind_name = data.get("kind")
-    if kind_name not in KINDS:
-        import difflib
-
-        close = difflib.get_close_matches(str(kind_name), KINDS, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        ctx.add(("kind",), f"unknown or missing study kind {kind_name!r}{hint}; allowed: "
-                f"{', '.join(sorted(KINDS))}")
-        raise StudyError(ctx.problems)
-    if profile is not None:
-        profiles = data.get("profiles") or {}
-        if profile not in profiles:
-            ctx.add(("profiles",), f"unknown profile {profile!r}; this study defines: "
-                    f"{', '.join(profiles) or '(none)'}")
-            raise StudyError(ctx.problems)
-        override = profiles[profile] or {}
-        for keypath, line in list(lines.items()):
-            if keypath[:2] == ("profiles", profile) and len(keypath) > 2:
-                lines[keypath[2:]] = line
-        data = _deep_merge(data, override)
-    expanded = schema.validate(data, KINDS[kind_name].top_level(), ctx)
+    kind = _kind_of(data, ctx)
+    profiles = _profiles(data, ctx)
+    if profile is not None and profile not in profiles and not ctx.problems:
+        ctx.add(("profiles",), f"unknown profile {profile!r}; this study defines: "
+                f"{', '.join(map(str, profiles)) or '(none)'}")
+    declaration = kind.top_level()
+    expanded = {}
+    for name in (None, *profiles):
+        merged = data if name is None else _deep_merge(data, profiles[name])
+        if seed is not None:
+            merged = {**merged, "seed": seed}
+        view = schema.Context(str(file), lines if name is None else _profile_lines(
+            lines, name), ctx.base_dir)
+        result = schema.validate(merged, declaration, view)
+        if seed is not None:
+            view.problems = [p if p.key != "seed" else Problem("--seed", None, "seed",
+                                                                 p.message)
+                             for p in view.problems]
+        ctx.problems += [p for p in view.problems if p not in ctx.problems]
+        expanded[name] = result
     if ctx.problems:
         raise StudyError(ctx.problems)
-    return Study(file=file.resolve(), kind=kind_name, data=expanded, profile=profile)
+    return Study(file=file.resolve(), kind=kind.name, data=expanded[profile], profile=profile)
 
 
 from mdo_handling.study import bandwidth as _bandwidth  # noqa: E402,F401

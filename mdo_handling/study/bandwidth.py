@@ -31,7 +31,33 @@ def _source(kind: str) -> s.Field:
                       default=None),
         "study": s.path(f"{kind} study file to run when no run is given.", default=None),
         "profile": s.string("Profile of that study to run with ('' for none).", default=""),
-    }, f"Where the {kind} concepts come from.")
+    }, f"Where the {kind} concepts come from.",
+        check=lambda spec, ctx, keypath: _check_source(kind, spec, ctx, keypath))
+
+
+def _check_source(kind: str, spec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
+    """A finished run of ``kind`` to reuse, or a study of ``kind`` that validates."""
+    import json
+
+    from mdo_handling.study import checks, load_study
+
+    if spec["run"] is not None:
+        try:
+            found = json.loads(Path(spec["run"]).read_text(encoding="utf-8")).get("kind")
+        except (OSError, ValueError, AttributeError) as exc:
+            ctx.add((*keypath, "run"), f"{spec['run']} is not a run's results.json: {exc}")
+            return
+        if found != kind:
+            ctx.add((*keypath, "run"), f"{spec['run']} holds a {found!r} run; expected "
+                    f"{kind!r}")
+    elif spec["study"] is not None:
+        study = checks.loaded(ctx, lambda: load_study(spec["study"], spec["profile"] or None))
+        if study is not None and study.kind != kind:
+            ctx.add((*keypath, "study"), f"{spec['study']} is a {study.kind!r} study; "
+                    f"expected {kind!r}")
+    else:
+        ctx.add(keypath, f"give 'run' (a finished {kind} run's results.json) or 'study' (a "
+                "study file to run)")
 
 
 SECTION = s.section({name: _source(kind) for name, (kind, _) in DIAGRAMS.items()},

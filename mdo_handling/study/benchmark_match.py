@@ -50,7 +50,23 @@ SECTION = s.section(
     },
     "Benchmark matching (case study 4).",
     default=s.REQUIRED,
+    check=lambda sec, ctx, keypath: _check(sec, ctx, keypath),
 )
+
+
+def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
+    """The benchmark file loads and has the matched metrics; weights name them; Table 17."""
+    from mdo_handling.study import checks
+
+    bench = checks.loaded(ctx, lambda: load_benchmark(sec["benchmark"]))
+    if bench is not None:
+        checks.unique(ctx, (*keypath, "metrics"), sec["metrics"], "metric")
+        checks.known(ctx, (*keypath, "metrics"), sec["metrics"], list(bench["metrics"]),
+                     "metric (not in the benchmark file)")
+        matched = sec["metrics"] or list(bench["metrics"])
+        checks.known(ctx, (*keypath, "weights"), {k: k for k in sec["weights"]}, matched,
+                     "metric (not matched)")
+    checks.loaded(ctx, lambda: load_table17(sec["published"]))
 
 
 PUBLISHED_ORIGINAL = "Vehicle B"

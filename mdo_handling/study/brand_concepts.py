@@ -33,7 +33,17 @@ SECTION = s.section(
     },
     "One concept per brand from its market targets and DNA weights (case study 1).",
     default=s.REQUIRED,
+    check=lambda sec, ctx, keypath: _check(sec, ctx, keypath),
 )
+
+
+def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
+    """Brands of the market file (not the reference, none twice); the published file."""
+    from mdo_handling.study import checks
+
+    checks.market_brands(ctx, (*keypath, "brands"), sec["market"], sec["brands"],
+                         reference_allowed=False)
+    checks.published_file(ctx, sec["published"])
 
 FINDINGS = (
     # (concept, attribute, best?) - Hazare (2014) §5.1, text after Figure 14.

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from mdo_handling.atc import settings as atc_settings
+from mdo_handling.study import checks
 from mdo_handling.study import schema as s
 from mdo_handling.study.kinds import SHARED_SECTIONS
 from mdo_handling.study.schema import StudyError
@@ -80,8 +81,10 @@ DESIGN_SECTION = s.section({
     "redesigned_axles": s.list_of(s.string(choices=list(AXLES)),
                                   "Axles with level-2 elements (kinematics + compliance).",
                                   default=["front"]),
-    "suspensions": s.mapping_of(s.string(), "Suspension type per axle (registered name).",
-                                default=dict(DEFAULT_SUSPENSIONS)),
+    "suspensions": s.section({axle: s.string(f"Suspension type of the {axle} axle "
+                                             "(registered name).", default=name)
+                              for axle, name in DEFAULT_SUSPENSIONS.items()},
+                             "Suspension type per axle (registered names)."),
     "movable_points": s.mapping_of(s.list_of(s.string()), "Design points per axle (default: "
                                    "the suspension type's knuckle points).", default={}),
     "packaging": s.mapping_of(s.number(minimum=0.1), "Packaging half-width (mm) of the "
@@ -105,7 +108,62 @@ DESIGN_SECTION = s.section({
     "ga": GA_SECTION,
     "level2": LEVEL2_SECTION,
     "atc": atc_settings.SECTION,
-}, "The vehicle design run (ATC over the vehicle and its suspension components).")
+}, "The vehicle design run (ATC over the vehicle and its suspension components).",
+    check=lambda value, ctx, keypath: check_design(value, ctx, keypath))
+
+
+def _check_bounds(sec: Mapping[str, Any], ctx: s.Context, keypath: tuple) -> None:
+    from components.vehicle_metrics.parameters import DESIGN_INPUTS
+
+    for i, name in enumerate(sec["free_variables"]):
+        if name not in DESIGN_INPUTS:
+            ctx.add((*keypath, "free_variables", i), f"{name!r} is not an input of the "
+                    "vehicle model, so it cannot be a free variable")
+    for name, pair in sec["bounds"].items():
+        where = (*keypath, "bounds", name)
+        if name not in DESIGN_VARIABLES:
+            checks.known(ctx, (*keypath, "bounds"), {name: name}, sorted(DESIGN_VARIABLES),
+                         "variable")
+        elif len(pair) != 2 or not pair[0] < pair[1]:
+            ctx.add(where, f"expected [lower, upper] with lower < upper, got {pair}")
+    pair = sec["bushing_ratio_bounds"]
+    if len(pair) != 2 or not pair[0] <= 1.0 <= pair[1] or not pair[0] < pair[1]:
+        ctx.add((*keypath, "bushing_ratio_bounds"), f"expected [lower, upper] with lower < "
+                f"1 < upper (1: the reference bushings), got {pair}")
+
+
+def _check_axles(sec: Mapping[str, Any], ctx: s.Context, keypath: tuple) -> None:
+    from mdo_handling import registry
+
+    reg = registry.suspensions()
+    checks.unique(ctx, (*keypath, "redesigned_axles"), sec["redesigned_axles"], "axle")
+    for key in ("movable_points", "packaging"):
+        checks.known(ctx, (*keypath, key), {a: a for a in sec[key]}, list(AXLES), "axle")
+    for axle, name in sec["suspensions"].items():
+        where = (*keypath, "suspensions", axle)
+        if name not in reg.names():
+            checks.known(ctx, (*keypath, "suspensions"), {axle: name}, reg.names(),
+                         "suspension type")
+            continue
+        try:
+            susp = reg.get(name)()
+        except registry.PluginError as exc:
+            ctx.add(where, str(exc))
+            continue
+        if susp.axle != axle:
+            ctx.add(where, f"suspension type {name!r} is a {susp.axle} suspension, not "
+                    f"{axle}")
+            continue
+        points = sec["movable_points"].get(axle) or []
+        checks.known(ctx, (*keypath, "movable_points", axle), points,
+                     list(susp.point_names), f"point of {name!r}")
+
+
+def check_design(sec: Mapping[str, Any], ctx: s.Context, keypath: tuple) -> None:
+    """Everything the vehicle design run rejects before it starts (see the section)."""
+    checks.vehicle_file(ctx, sec["vehicle"])
+    _check_bounds(sec, ctx, keypath)
+    _check_axles(sec, ctx, keypath)
 
 SHARED_SECTIONS.setdefault("design", DESIGN_SECTION)
 

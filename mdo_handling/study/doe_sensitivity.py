@@ -97,7 +97,16 @@ SECTION = s.section(
     },
     "Sobol' DOE over Table 25 with Spearman correlations and Sobol' indices (case study 6).",
     default=s.REQUIRED,
+    check=lambda sec, ctx, keypath: _check(sec, ctx, keypath),
 )
+
+
+def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
+    """The vehicle file loads; no variable twice."""
+    from mdo_handling.study import checks
+
+    checks.vehicle_file(ctx, sec["vehicle"])
+    checks.unique(ctx, (*keypath, "variables"), sec["variables"], "variable")
 
 
 def run(study, folder, progress) -> dict[str, Any]:

@@ -28,7 +28,18 @@ SECTION = s.section(
     },
     "Brand targets from market research.",
     default=s.REQUIRED,
+    check=lambda sec, ctx, keypath: _check(sec, ctx, keypath),
 )
+
+
+def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
+    """The market file loads and has the brands; metric ids are known."""
+    from mdo_handling.study import checks
+
+    checks.market_brands(ctx, (*keypath, "brands"), sec["market"], sec["brands"])
+    ids = checks.metric_ids(with_attributes_only=True)
+    for key in ("reference_metrics", "vehicle_metrics"):
+        checks.known(ctx, (*keypath, key), {k: k for k in sec[key]}, ids, "metric")
 
 
 def run(study, folder, progress) -> dict[str, Any]:

@@ -45,7 +45,20 @@ SECTION = s.section(
     },
     "One maximum-performance concept per trade-off weight set (case study 2).",
     default=s.REQUIRED,
+    check=lambda sec, ctx, keypath: _check(sec, ctx, keypath),
 )
+
+
+def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
+    """The weight sets exist (named ones, or the market file's); the published file."""
+    from mdo_handling.study import checks
+
+    checks.unique(ctx, (*keypath, "sets"), sec["sets"], "weight set")
+    try:
+        checks.loaded(ctx, lambda: weight_sets(sec))
+    except KeyError as exc:
+        ctx.add((*keypath, "sets" if sec["sets"] else "weight_sets"), exc.args[0])
+    checks.published_file(ctx, sec["published"])
 
 
 def weight_sets(section: dict[str, Any]) -> dict[str, dict[str, float]]:

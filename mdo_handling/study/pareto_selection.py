@@ -53,7 +53,20 @@ SECTION = s.section(
     },
     "Pareto set by a multi-objective GA and one pick per brand by Eq. 5 (case study 5).",
     default=s.REQUIRED,
+    check=lambda sec, ctx, keypath: _check(sec, ctx, keypath),
 )
+
+
+def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
+    """The vehicle and market files load; brands and metric-pair ids are known."""
+    from mdo_handling.study import checks
+
+    checks.vehicle_file(ctx, sec["vehicle"])
+    checks.market_brands(ctx, (*keypath, "brands"), sec["market"], sec["brands"])
+    checks.unique(ctx, (*keypath, "variables"), sec["variables"], "variable")
+    ids = checks.metric_ids(with_attributes_only=True)
+    for i, pair in enumerate(sec["metric_pairs"]):
+        checks.known(ctx, (*keypath, "metric_pairs", i), pair, ids, "metric")
 
 
 def run(study, folder, progress) -> dict[str, Any]:
