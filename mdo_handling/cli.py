@@ -1,8 +1,10 @@
 """Command-line interface: thin verbs over :mod:`mdo_handling.api`.
 
-Exit codes: 0 success, 2 bad input (study file, unknown name, bad value), 1 a failed run.
-Human-readable tables go to stdout by default; ``--json`` prints one JSON object on stdout.
-Messages go to stderr.
+Exit codes: 0 success, 2 bad input (study file, unknown name, bad value, an ``--out`` that
+would be corrupted), 1 a failed run, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM),
+141 stdout closed early (a broken pipe, ended quietly). Human-readable tables go to stdout
+by default; ``--json`` prints one strict JSON object on stdout (non-finite numbers as
+``null``). Messages go to stderr.
 """
 
 from __future__ import annotations
@@ -10,18 +12,22 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from mdo_handling import ATTRIBUTES, __version__, api
+from mdo_handling import ATTRIBUTES, __version__, api, strict_json
+from mdo_handling.atomic import write_atomic
 from mdo_handling.registry import PluginError
 from mdo_handling.reporting.tables import text_table
+from mdo_handling.runfolder import Terminated
 from mdo_handling.study import StudyError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_INTERRUPTED, EXIT_BROKEN_PIPE, EXIT_TERMINATED = 130, 141, 143
 
 
 class BadInputError(Exception):
@@ -30,8 +36,7 @@ class BadInputError(Exception):
 
 def _emit(args: argparse.Namespace, payload: dict[str, Any], text: Callable[[], str]) -> None:
     if getattr(args, "json", False):
-        json.dump(payload, sys.stdout, indent=2)
-        sys.stdout.write("\n")
+        sys.stdout.write(strict_json.dumps(payload, indent=2) + "\n")
     else:
         sys.stdout.write(text() + "\n")
 
@@ -45,8 +50,11 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 def _cmd_schema(args: argparse.Namespace) -> int:
     text = json.dumps(api.json_schema(), indent=2)
-    if args.out:
-        Path(args.out).write_text(text + "\n", encoding="utf-8")
+    if args.out is not None:
+        out = Path(args.out)
+        if not args.out.strip() or out.is_dir():
+            raise BadInputError(f"schema --out {args.out!r}: give a file name, not a folder")
+        write_atomic(out, text + "\n")
         print(f"wrote {args.out}", file=sys.stderr)
     else:
         sys.stdout.write(text + "\n")
@@ -117,7 +125,8 @@ def _cmd_market(args: argparse.Namespace) -> int:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    out = api.run_study(args.study, args.out, args.profile, args.seed, args.quiet)
+    out = api.run_study(args.study, args.out, args.profile, args.seed, args.quiet,
+                        resume=args.resume, force=args.force)
     print(f"run folder: {out}", file=sys.stderr)
     return EXIT_OK
 
@@ -178,6 +187,9 @@ def _cmd_metrics(args: argparse.Namespace) -> int:
 def _cmd_step_steer(args: argparse.Namespace) -> int:
     from components.vehicle_metrics.feasibility import InfeasibleDesignError
 
+    if not args.out.strip() or (Path(args.out).exists() and not Path(args.out).is_dir()):
+        raise BadInputError(f"step-steer --out {args.out!r}: give a folder (it is created "
+                            "if needed)")
     try:
         report = api.step_steer_report(args.vehicle, args.out, _parse_sets(args.set))
     except InfeasibleDesignError as exc:
@@ -208,6 +220,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--profile", help="apply a named profile of the study (e.g. fast)")
     p.add_argument("--seed", type=int, help="override the study's seed")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
+    again = p.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true",
+                       help="continue the interrupted or failed run of this study in --out, "
+                       "keeping the units it finished")
+    again.add_argument("--force", action="store_true",
+                       help="empty --out first when it holds a run of this study")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("report", help="rebuild tables, figures and report.md of a run folder")
@@ -259,6 +277,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _terminate(signum: int, frame: Any) -> None:
+    """SIGTERM: stop like Ctrl-C (the run folder is marked interrupted, files complete)."""
+    raise Terminated(f"terminated by {signal.Signals(signum).name}")
+
+
+def _quiet_stdout() -> None:
+    """After a broken pipe: point stdout at /dev/null so the final flush is silent too."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):  # no real file descriptor (tests)
+        pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; return the exit code."""
     parser = build_parser()
@@ -269,19 +302,31 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return EXIT_BAD_INPUT
     try:
-        return args.func(args)
+        previous = signal.signal(signal.SIGTERM, _terminate)
+    except ValueError:  # not the main thread: leave signals alone
+        previous = None
+    try:
+        code = args.func(args)
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:
+        _quiet_stdout()
+        return EXIT_BROKEN_PIPE
     except (StudyError, PluginError, BadInputError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyError as exc:
         print(f"error: {exc.args[0] if exc.args else exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        print(f"interrupted{f': {exc}' if str(exc) else ''}", file=sys.stderr)
+        return EXIT_TERMINATED if isinstance(exc, Terminated) else EXIT_INTERRUPTED
     except Exception as exc:  # a failed run: say what, exit 1
         print(f"error: run failed: {type(exc).__name__}: {exc}", file=sys.stderr)
         return EXIT_FAILED
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -142,12 +142,12 @@ def evaluate_metrics(
 def _evaluate_batch(base: dict[str, np.ndarray], names: Sequence[str], values: np.ndarray,
                     metrics: Sequence[Any]) -> tuple[np.ndarray, np.ndarray, dict]:
     """Metrics ``(n, M)`` (``nan`` where infeasible), flags and reasons of one batch."""
+    from components.vehicle_metrics.metric_values import metric_values
     from components.vehicle_metrics.model import evaluate
 
     responses = evaluate(model_inputs(base, names, values))
-    with np.errstate(all="ignore"):
-        block = np.column_stack([np.asarray(m.compute(responses), dtype=float)
-                                 for m in metrics])
+    computed = metric_values(metrics, responses, values.shape[0])
+    block = np.column_stack([computed[m.id] for m in metrics])
     flagged = (responses["infeasible"] > 0.5) | ~np.all(np.isfinite(block), axis=1)
     reasons = {key[len("infeasible_"):]: flag > 0.5 for key, flag in responses.items()
                if key.startswith("infeasible_") and key != "infeasible_count"}

@@ -143,6 +143,7 @@ class Registry:
                 validate()
             except ValueError as exc:
                 raise PluginLoadError(f"plugin {entry.describe()}: {exc}") from exc
+        obj.plugin_entry = entry.describe()  # named in the errors of its computations
         self._loaded[name] = obj
         return obj
 
@@ -162,7 +163,23 @@ class Registry:
             except PluginLoadError as exc:
                 warnings.warn(str(exc), RuntimeWarning, stacklevel=2)
                 failures.append(PluginFailure(entry, str(exc)))
+        self._check_unique_ids(loaded)
         return loaded, failures
+
+    def _check_unique_ids(self, loaded: dict[str, Any]) -> None:
+        """Two entry points whose plugins declare one ``id`` are an error naming both."""
+        by_id: dict[str, str] = {}
+        for name, cls in loaded.items():
+            ident = getattr(cls, "id", None)
+            if not ident:
+                continue
+            if ident in by_id:
+                first, second = self.entries()[by_id[ident]], self.entries()[name]
+                raise DuplicatePluginError(
+                    f"two plugins declare the id {ident!r} in group {self.group!r}: "
+                    f"{first.describe()} and {second.describe()}; uninstall one of the "
+                    f"distributions ({first.distribution!r} or {second.distribution!r})")
+            by_id[ident] = name
 
 
 _REGISTRIES: dict[str, Registry] = {}

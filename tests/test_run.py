@@ -88,7 +88,7 @@ def test_atomic_write_keeps_the_old_file_when_writing_fails(tmp_path, monkeypatc
     def disk_full(fd):
         raise OSError("disk full")
 
-    monkeypatch.setattr("mdo_handling.runfolder.os.fsync", disk_full)
+    monkeypatch.setattr("mdo_handling.atomic.os.fsync", disk_full)
     with pytest.raises(OSError, match="disk full"):
         write_atomic(target, "new")
     assert target.read_text() == "old"

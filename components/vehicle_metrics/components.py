@@ -24,6 +24,7 @@ import numpy as np
 import openmdao.api as om
 
 from components.vehicle_metrics import feasibility
+from components.vehicle_metrics.metric_values import metric_values, require_finite
 from components.vehicle_metrics.model import (
     FEASIBILITY_INPUTS,
     METRIC_IDS,
@@ -231,16 +232,17 @@ class MetricsComp(om.ExplicitComponent):
         self.add_output("infeasible_count", 0.0)
 
     def _values(self, responses: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-        return {m.id: np.asarray(m.compute(responses), dtype=float)
-                for m in self.options["metrics"]}
+        return metric_values(self.options["metrics"], responses, self.options["vec_size"])
 
     def compute(self, inputs, outputs) -> None:
         responses = {k: np.asarray(inputs[f"response:{k}"]) for k in self._response_units}
         flag = feasibility_flags(responses)
-        if self.options["vec_size"] == 1 and self.options["raise_on_infeasible"]:
+        single = self.options["vec_size"] == 1 and self.options["raise_on_infeasible"]
+        if single:
             feasibility.raise_if_infeasible(responses, flag)
-        with np.errstate(all="ignore"):
-            values = self._values(responses)
+        values = self._values(responses)
+        if single:
+            require_finite(self.options["metrics"], values)
         bad = flag["any"] | ~np.logical_and.reduce(
             [np.isfinite(v) for v in values.values()] or [np.ones_like(flag["any"])])
         for name, v in values.items():

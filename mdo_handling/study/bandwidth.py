@@ -94,7 +94,8 @@ def _load_source(name: str, spec: dict[str, Any], study, folder, progress) -> di
                  + (f" (profile {spec['profile']})" if spec["profile"] else ""))
         run_dir = run_study(spec["study"], out=folder.root / name,
                             profile=spec["profile"] or None, seed=study.seed,
-                            quiet=getattr(progress, "quiet", False))
+                            quiet=getattr(progress, "quiet", False),
+                            resume=getattr(folder, "resuming", False))
         results_file = run_dir / "results.json"
         folder.step_done(f"{name} concepts")
     else:

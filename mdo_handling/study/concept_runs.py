@@ -11,6 +11,8 @@ a concept go to ``concepts/<slug>/``.
 
 from __future__ import annotations
 
+import json
+import shutil
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -77,7 +79,14 @@ def run_concepts(study: Any, folder: Any, progress: Callable[[str], None],
     seeds = concept_seeds(study.seed, names)
     results: dict[str, dict[str, Any]] = {}
     for k, (name, s) in enumerate(zip(names, slugs, strict=True)):
+        kept = _finished_concept(folder, s, name, seeds[name], objectives[name])
+        if kept is not None:
+            progress(f"concept {k + 1}/{len(names)}: {name} finished before, kept")
+            results[name] = kept
+            continue
         progress(f"concept {k + 1}/{len(names)}: {name} (seed {seeds[name]})")
+        if folder.resuming:  # an interrupted attempt's history and recorder start over
+            shutil.rmtree(folder.root / "concepts" / s, ignore_errors=True)
         sub = RunFolder(folder.root / "concepts" / s)
 
         def tagged(message: str, name: str = name) -> None:
@@ -91,6 +100,23 @@ def run_concepts(study: Any, folder: Any, progress: Callable[[str], None],
         folder.step_done(f"concept {name}")
         results[name] = res
     return results
+
+
+def _finished_concept(folder: Any, slug: str, name: str, seed: int,
+                      objective: Mapping[str, Any]) -> dict[str, Any] | None:
+    """The result of a concept an earlier run of this study finished (``--resume``).
+
+    Kept only if it was run with the same seed and objective (JSON-equal), so that the
+    resumed run's results equal an uninterrupted run's.
+    """
+    from mdo_handling import strict_json
+
+    done = folder.finished_unit(f"concepts/{slug}.json")
+    if not isinstance(done, dict) or "result" not in done:
+        return None
+    same = (done.get("name"), done.get("seed"), done.get("objective")) == (
+        name, seed, json.loads(strict_json.dumps(objective)))
+    return done["result"] if same else None
 
 
 def totals(concepts: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
