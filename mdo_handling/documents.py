@@ -119,7 +119,9 @@ class _Walk:
         self.aliases = self.alias_nodes = 0
 
     def _fail(self, node: yaml.Node, message: str, keypath: tuple = ()) -> StudyError:
-        return _problem(self.file, node.start_mark.line + 1, message, keypath)
+        """The error at ``keypath``'s line (where an alias is used), else at the node's."""
+        line = self.lines.get(keypath) if keypath else None
+        return _problem(self.file, line or node.start_mark.line + 1, message, keypath)
 
     def _value(self, node: yaml.Node) -> Any:
         if isinstance(node, yaml.ScalarNode):
@@ -136,17 +138,17 @@ class _Walk:
         self.plain = False
         return None
 
-    def _alias(self, node: yaml.Node, in_alias: bool) -> None:
+    def _alias(self, node: yaml.Node, keypath: tuple, in_alias: bool) -> None:
         limits = self.limits
         if not in_alias:
             self.aliases += 1
             if self.aliases > limits.max_aliases:
                 raise self._fail(node, f"more than {limits.max_aliases} aliases; refused "
-                                 "(parser limit)")
+                                 "(parser limit)", keypath)
         self.alias_nodes += 1
         if self.alias_nodes > limits.max_alias_nodes:
             raise self._fail(node, f"aliases expand to more than {limits.max_alias_nodes} "
-                             "nodes; refused (parser limit)")
+                             "nodes; refused (parser limit)", keypath)
 
     def run(self, root: yaml.Node) -> Any:
         """Walk the document from ``root``; return its data (None if not :attr:`plain`)."""
@@ -169,7 +171,7 @@ class _Walk:
                                  "refused (parser limit)", keypath)
             revisit = ident in built
             if revisit:
-                self._alias(node, in_alias)
+                self._alias(node, keypath, in_alias)
                 in_alias = True
                 value = built[ident]
             else:
@@ -179,10 +181,11 @@ class _Walk:
             if isinstance(node, yaml.MappingNode):
                 self._push_mapping(node, keypath, depth, in_alias, value, revisit, stack)
             elif isinstance(node, yaml.SequenceNode):
+                floor = lines.get(keypath, 0)  # an alias item's mark is its anchor's
                 for i in range(len(node.value) - 1, -1, -1):
                     item = node.value[i]
                     key = (*keypath, i)
-                    lines.setdefault(key, item.start_mark.line + 1)
+                    lines.setdefault(key, max(item.start_mark.line + 1, floor))
                     stack.append((item, key, depth + 1, in_alias, value if not revisit
                                   else [None] * len(node.value), i))
         return top[0] if self.plain else None
@@ -196,7 +199,8 @@ class _Walk:
             line = key_node.start_mark.line + 1
             if not isinstance(key_node, yaml.ScalarNode) or key_node.tag == _MERGE_TAG:
                 self.plain = False
-                key = (*keypath, getattr(key_node, "value", "?"))
+                key = (*keypath, key_node.value if isinstance(key_node, yaml.ScalarNode)
+                       else "?")
             else:
                 ident_key = (key_node.tag, key_node.value)
                 if ident_key in first:

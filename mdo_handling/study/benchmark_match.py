@@ -62,10 +62,10 @@ def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
     if bench is not None:
         checks.unique(ctx, (*keypath, "metrics"), sec["metrics"], "metric")
         checks.known(ctx, (*keypath, "metrics"), sec["metrics"], list(bench["metrics"]),
-                     "metric (not in the benchmark file)")
+                     "metric", f" (the metrics of the benchmark file {sec['benchmark']})")
         matched = sec["metrics"] or list(bench["metrics"])
         checks.known(ctx, (*keypath, "weights"), {k: k for k in sec["weights"]}, matched,
-                     "metric (not matched)")
+                     "metric", " (the matched metrics)")
     checks.loaded(ctx, lambda: load_table17(sec["published"]))
 
 

@@ -35,7 +35,7 @@ def unique(ctx: Context, keypath: tuple, names: Sequence[Any], what: str) -> Non
 
 
 def known(ctx: Context, keypath: tuple, names: Sequence[Any] | Mapping[Any, Any],
-          allowed: Sequence[Any], what: str) -> None:
+          allowed: Sequence[Any], what: str, note: str = "") -> None:
     """Record every name not in ``allowed``, listing the allowed ones.
 
     ``names`` is a list (problems at ``keypath[i]``) or a mapping whose values are the
@@ -49,7 +49,7 @@ def known(ctx: Context, keypath: tuple, names: Sequence[Any] | Mapping[Any, Any]
             close = difflib.get_close_matches(str(name), list(map(str, allowed)), n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             ctx.add((*keypath, slot), f"unknown {what} {name!r}{hint}; allowed: "
-                    f"{', '.join(map(str, allowed)) or '(none)'}")
+                    f"{', '.join(map(str, allowed)) or '(none)'}{note}")
 
 
 def market_brands(ctx: Context, keypath: tuple, market_file: str, brands: list[str],
@@ -65,8 +65,8 @@ def market_brands(ctx: Context, keypath: tuple, market_file: str, brands: list[s
         return None
     allowed = market.brands if not reference_allowed else list(market.ratings)
     unique(ctx, keypath, brands, "brand")
-    known(ctx, keypath, brands, allowed, "brand" if reference_allowed else
-          f"brand (the reference brand {market.reference_brand!r} has no concept)")
+    known(ctx, keypath, brands, allowed, "brand", "" if reference_allowed else
+          f" (the reference brand {market.reference_brand!r} has no concept)")
     return market
 
 
