@@ -24,6 +24,7 @@ from mdo_handling.atomic import write_atomic
 from mdo_handling.registry import PluginError
 from mdo_handling.reporting.tables import text_table
 from mdo_handling.runfolder import Terminated
+from mdo_handling.schema import InputWarning
 from mdo_handling.study import StudyError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -156,13 +157,20 @@ def _parse_sets(items: list[str] | None) -> dict[str, float]:
     return out
 
 
+def _reason(exc: Exception) -> str:
+    """The model's reason without OpenMDAO's "'<path>' <class ...>: Error calling ..." prefix."""
+    text = str(exc)
+    marker = "infeasible design: "
+    return text[text.index(marker) + len(marker):] if marker in text else text
+
+
 def _cmd_metrics(args: argparse.Namespace) -> int:
     from components.vehicle_metrics.feasibility import InfeasibleDesignError
 
     try:
         report = api.vehicle_metrics(args.vehicle, _parse_sets(args.set), args.reference)
     except InfeasibleDesignError as exc:
-        raise BadInputError(str(exc)) from None
+        raise BadInputError(f"{args.vehicle}: infeasible design: {_reason(exc)}") from None
 
     def text() -> str:
         rows = [[k, d["units"] or "-", d["value"], d["reference"],
@@ -193,7 +201,7 @@ def _cmd_step_steer(args: argparse.Namespace) -> int:
     try:
         report = api.step_steer_report(args.vehicle, args.out, _parse_sets(args.set))
     except InfeasibleDesignError as exc:
-        raise BadInputError(str(exc)) from None
+        raise BadInputError(f"{args.vehicle}: infeasible design: {_reason(exc)}") from None
     print(f"wrote {report['csv']} and {report['figure']}", file=sys.stderr)
     _emit(args, report, lambda: text_table(
         ["response", "steady state", "overshoot %"],
@@ -301,6 +309,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
         return EXIT_BAD_INPUT
+    warnings.filterwarnings("default", category=InputWarning)
+    show = warnings.showwarning
+
+    def _show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, InputWarning):
+            print(f"warning: {message}", file=sys.stderr)
+        else:
+            show(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = _show
     try:
         previous = signal.signal(signal.SIGTERM, _terminate)
     except ValueError:  # not the main thread: leave signals alone
@@ -325,6 +343,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"error: run failed: {type(exc).__name__}: {exc}", file=sys.stderr)
         return EXIT_FAILED
     finally:
+        warnings.showwarning = show
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
 

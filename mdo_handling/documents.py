@@ -22,6 +22,7 @@ build the line map on the way, so memory stays proportional to the file.
 from __future__ import annotations
 
 import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -282,4 +283,6 @@ def load_document(file: str | Path, declaration: schema.Field) -> dict[str, Any]
     out = schema.validate(data, declaration, ctx)
     if ctx.problems:
         raise StudyError(ctx.problems)
+    for warning in ctx.warnings:
+        warnings.warn(str(warning), schema.InputWarning, stacklevel=2)
     return out

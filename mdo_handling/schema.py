@@ -38,6 +38,10 @@ class Problem:
         return f"{where}: {self.key or '<top level>'}: {self.message}"
 
 
+class InputWarning(UserWarning):
+    """A value that is allowed but implausible; shown as ``warning: file:line: key: ...``."""
+
+
 class StudyError(ValueError):
     """Bad input in a study or data file; carries every problem found."""
 
@@ -145,6 +149,7 @@ class Context:
     lines: Mapping[tuple, int] = field(default_factory=dict)
     base_dir: Path = Path(".")
     problems: list[Problem] = field(default_factory=list)
+    warnings: list[Problem] = field(default_factory=list)
     max_problems: int = 100
     suppressed: int = 0
 
@@ -168,6 +173,14 @@ class Context:
             line = self.lines.get(probe)
         key = ".".join(str(k) if not isinstance(k, int) else f"[{k}]" for k in keypath)
         self.problems.append(Problem(self.file, line, key.replace(".[", "["), message))
+
+    def warn(self, keypath: tuple, message: str) -> None:
+        """Record a warning at ``keypath`` (an allowed but implausible value)."""
+        kept = self.problems
+        self.problems = []
+        self.add(keypath, message)
+        self.warnings += self.problems
+        self.problems = kept
 
     def extend(self, error: StudyError) -> None:
         """Record the problems of another file (a referenced vehicle or market file)."""

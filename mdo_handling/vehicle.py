@@ -28,6 +28,7 @@ import components.units  # noqa: F401  (registers the unit G)
 from components.vehicle_metrics.parameters import ALL_INPUTS
 from mdo_handling import schema as s
 from mdo_handling.documents import load_document
+from mdo_handling.plausibility import check_vehicle
 from mdo_handling.schema import StudyError
 from mdo_handling.variables import DESIGN_VARIABLES
 
@@ -135,7 +136,7 @@ def declaration() -> s.Field:
         "subsystem": s.section(_subsystem_fields(), "Subsystem-level variables (Table 10)."),
         "scenario": s.section({k: _number(v) for k, v in _SCENARIO_FIELDS.items()},
                               "Test conditions shared by the metrics."),
-    }, "A vehicle description.", default=s.REQUIRED)
+    }, "A vehicle description.", default=s.REQUIRED, check=check_vehicle)
 
 
 @dataclass

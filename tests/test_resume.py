@@ -1,0 +1,79 @@
+"""Interrupt a real brand-concepts run between concepts, resume it, compare with an
+uninterrupted run: every value of ``results.json`` equal (wall times aside)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from mdo_handling import api
+from mdo_handling.progress import Progress
+
+STUDIES = Path(__file__).resolve().parents[1] / "studies"
+
+TINY = """  tiny:                        # the smallest real budget: one ATC iteration
+    brand_concepts:
+      brands: [MINI, Lexus]
+    design:
+      ga: {pop_size: 4, max_generations: 1, stall_generations: 1}
+      level2: {pop_size: 4, max_generations: 1, maxiter: 2}
+      atc: {max_iter: 1}
+"""
+
+
+def _study(tmp_path: Path) -> Path:
+    text = (STUDIES / "brand_concepts.yaml").read_text(encoding="utf-8")
+    for folder in ("market/", "vehicles/", "published/"):
+        text = text.replace(f" {folder}", f" {STUDIES / folder}/")
+    path = tmp_path / "brand_concepts.yaml"
+    path.write_text(text + TINY, encoding="utf-8")
+    return path
+
+
+def _values(results):
+    """``results`` without the wall times (the only values that differ run to run)."""
+    if isinstance(results, dict):
+        return {k: _values(v) for k, v in results.items() if k != "wall_time_s"}
+    if isinstance(results, list):
+        return [_values(v) for v in results]
+    return results
+
+
+@pytest.mark.slow
+def test_interrupted_and_resumed_run_equals_the_uninterrupted_one(tmp_path, monkeypatch):
+    study = _study(tmp_path)
+    whole = api.run_study(study, tmp_path / "whole", profile="tiny", quiet=True)
+
+    call = Progress.__call__
+
+    def stop_before_the_second_concept(self, message):
+        if message.startswith("concept 2/2"):
+            raise KeyboardInterrupt
+        call(self, message)
+
+    out = tmp_path / "resumed"
+    monkeypatch.setattr(Progress, "__call__", stop_before_the_second_concept)
+    with pytest.raises(KeyboardInterrupt):
+        api.run_study(study, out, profile="tiny", quiet=True)
+    status = json.loads((out / "status.json").read_text())
+    assert status["state"] == "interrupted"
+    assert (out / "concepts" / "mini.json").exists()
+    assert not (out / "concepts" / "lexus.json").exists()
+    mini_before = (out / "concepts" / "mini.json").read_bytes()
+
+    messages = []
+    monkeypatch.setattr(Progress, "__call__", lambda self, m: messages.append(m))
+    api.run_study(study, out, profile="tiny", quiet=True, resume=True)
+    assert "concept 1/2: MINI finished before, kept" in messages
+    assert "concept 2/2: Lexus (seed" in " ".join(messages)
+    assert (out / "concepts" / "mini.json").read_bytes() == mini_before  # not recomputed
+    status = json.loads((out / "status.json").read_text())
+    assert status["state"] == "finished" and status["resumed"]
+    assert [s["step"] for s in status["steps"]].count("concept MINI") == 1
+
+    expected = json.loads((whole / "results.json").read_text())
+    got = json.loads((out / "results.json").read_text())
+    assert _values(got) == _values(expected)
+    assert got["concepts"]["Lexus"]["final"] == expected["concepts"]["Lexus"]["final"]
