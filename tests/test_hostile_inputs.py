@@ -238,7 +238,8 @@ CASES = [
 ]
 
 
-def _check_refused(capsys, argv, shown: str, line: int | None, message: str) -> str:
+def _check_refused(capsys, argv, shown: str, line: int | None, message: str,
+                   time_bound: float = TIME_BOUND_S) -> str:
     tracemalloc.start()
     t0 = time.perf_counter()
     try:
@@ -252,7 +253,7 @@ def _check_refused(capsys, argv, shown: str, line: int | None, message: str) -> 
     assert "Traceback" not in err
     assert message in err, err
     assert (f"{shown}:{line}:" if line else shown) in err, err
-    assert seconds < TIME_BOUND_S
+    assert seconds < time_bound
     assert peak / 2**20 < MEMORY_BOUND_MB
     return err
 
@@ -371,3 +372,60 @@ def test_market_verb_refuses_a_parser_bomb(tree, capsys):
     path.write_text(_billion_laughs())
     _check_refused(capsys, ["market", str(path)], str(path), None, "aliases expand")
 
+
+
+VEHICLE = _text("vehicles/rwd_coupe_reference.yaml")
+
+
+def _in_millimetres(text: str) -> str:
+    for key in ("wheelbase", "track_width", "vehicle_width", "vehicle_height",
+                "cg_to_front_axle", "cg_to_rear_axle", "sprung_cg_to_front_axle",
+                "sprung_cg_to_rear_axle", "cg_height", "sprung_cg_height",
+                "unsprung_cg_height_front", "unsprung_cg_height_rear"):
+        line = next(ln for ln in text.splitlines() if ln.startswith(f"  {key}:"))
+        value = float(line.split(":")[1].split("#")[0])
+        text = text.replace(line, f"  {key}: {value * 1000:g}")
+    return text
+
+
+VEHICLE_CASES = [
+    ("cg_500_m", _sub(VEHICLE, "  cg_height: 0.500", "  cg_height: 500.0"), "cg_height: 500",
+     "refused (a wrong unit?)"),
+    ("lengths_in_mm", _in_millimetres(VEHICLE), "wheelbase: 2706", "plausible range [1.8, 4]"),
+    ("kingpin_90_deg", _sub(VEHICLE, "kingpin_inclination: 12.39", "kingpin_inclination: 90"),
+     "kingpin_inclination: 90", "refused"),
+    ("speed_5000_kmh", _sub(VEHICLE, "  speed: 80", "  speed: 5000"), "speed: 5000",
+     "refused"),
+    ("steering_ratio_1e300", _sub(VEHICLE, "steering_ratio: 16.4", "steering_ratio: 1e300"),
+     "steering_ratio: 1e300", "refused"),
+    ("tips_over_before_0.4_g", _sub(VEHICLE, "  cg_height: 0.500", "  cg_height: 1.900"),
+     "cg_height: 1.900", "static stability factor"),
+]
+
+
+@pytest.mark.parametrize("case", VEHICLE_CASES, ids=[c[0] for c in VEHICLE_CASES])
+def test_implausible_vehicle_is_refused(case, tree, capsys):
+    name, text, marker, message = case
+    path = tree / "vehicles" / f"{name}.yaml"
+    path.write_text(text, encoding="utf-8")
+    line = next(i for i, ln in enumerate(text.splitlines(), 1) if marker in ln)
+    _check_refused(capsys, ["metrics", str(path)], str(path), line, message)
+
+
+def test_implausible_but_possible_vehicle_is_warned_about(tree, capsys):
+    text = _sub(VEHICLE, "  steering_ratio: 16.4", "  steering_ratio: 32.0")
+    path = tree / "vehicles" / "slow_steering.yaml"
+    path.write_text(text, encoding="utf-8")
+    assert main(["metrics", str(path), "--json"]) == 0
+    line = next(i for i, ln in enumerate(text.splitlines(), 1) if "steering_ratio: 32" in ln)
+    assert f"warning: {path}:{line}: subsystem.steering_ratio: steering_ratio = 32 is " \
+        "outside the plausible range" in capsys.readouterr().err
+
+
+def test_infeasible_vehicle_names_the_file_and_the_key(tree, capsys):
+    text = _sub(VEHICLE, "  roll_stiffness_total: 1641", "  roll_stiffness_total: 100")
+    path = tree / "vehicles" / "soft_roll.yaml"
+    path.write_text(text, encoding="utf-8")
+    err = _check_refused(capsys, ["metrics", str(path)], str(path), None,
+                         f"{path}: infeasible design:", time_bound=600.0)  # runs the model
+    assert "Error calling compute()" not in err and "<class" not in err
