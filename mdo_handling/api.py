@@ -5,11 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from mdo_handling import ATTRIBUTES, __version__, registry
-from mdo_handling.market import MarketData, load_market
+from mdo_handling.market import MarketData, load_market, market_report, reference_attributes
+from mdo_handling.registry import metric_definitions
 from mdo_handling.study import Problem, Study, StudyError, json_schema, load_study
+from mdo_handling.study.runner import default_run_folder, report_run, run_study
 from mdo_handling.vehicle import Vehicle, load_vehicle
 from mdo_handling.vehicle_analysis import step_steer_report, vehicle_metrics
 
@@ -20,6 +20,7 @@ __all__ = [
     "StudyError",
     "Vehicle",
     "__version__",
+    "default_run_folder",
     "json_schema",
     "list_plugins",
     "load_market",
@@ -65,195 +66,6 @@ def list_plugins() -> dict[str, Any]:
             for f in failures
         ]
     return out
-
-
-def metric_definitions(with_attributes_only: bool = True) -> list[Any]:
-    """Return the installed metric plugins as instances, ordered by K index then id.
-
-    Parameters
-    ----------
-    with_attributes_only : bool
-        Keep only the metrics associated with at least one attribute (Table 5).
-    """
-    loaded, _ = registry.metrics().load_all()
-    metrics = [cls() for cls in loaded.values()]
-    if with_attributes_only:
-        metrics = [m for m in metrics if m.attributes]
-    return sorted(metrics, key=lambda m: (m.k_index is None, m.k_index or 0, m.id))
-
-
-def _metric_vector(metrics: list[Any], values: dict[str, float], what: str) -> np.ndarray:
-    unknown = sorted(set(values) - {m.id for m in metrics})
-    if unknown:
-        raise KeyError(
-            f"{what}: unknown metric id(s) {', '.join(unknown)}; known: "
-            f"{', '.join(m.id for m in metrics)}"
-        )
-    return np.array([values.get(m.id, m.reference_value) for m in metrics], float)
-
-
-def reference_attributes(
-    reference_metrics: dict[str, float] | None = None,
-    vehicle_metrics: dict[str, float] | None = None,
-) -> dict[str, float]:
-    """Return the attributes (Eq. 2) of a vehicle's metrics normalized by a reference's.
-
-    With no arguments both are the metric plugins' reference values (Table 8), every
-    normalized metric is one and the result is case study 1's step one.
-    """
-    from components.brand_scoring import attributes
-
-    metrics = metric_definitions()
-    ref = _metric_vector(metrics, reference_metrics or {}, "reference_metrics")
-    veh = ref if vehicle_metrics is None else _metric_vector(metrics, vehicle_metrics,
-                                                              "vehicle_metrics")
-    a = attributes(veh, ref, metrics)[0]
-    return dict(zip(ATTRIBUTES, map(float, a), strict=True))
-
-
-def market_report(
-    market_file: str | Path,
-    brands: list[str] | None = None,
-    reference_metrics: dict[str, float] | None = None,
-    vehicle_metrics: dict[str, float] | None = None,
-) -> dict[str, Any]:
-    """Return % differences, DNA weights and desired targets for every brand.
-
-    Parameters
-    ----------
-    market_file : str or Path
-        Market-data YAML file.
-    brands : list of str, optional
-        Subset of brands; all when omitted.
-    reference_metrics : dict, optional
-        Reference vehicle's metrics (defaults: Table 8 via the metric plugins).
-    vehicle_metrics : dict, optional
-        A vehicle to score against the reference (its attributes are reported too).
-    """
-    market = load_market(market_file)
-    chosen = brands or market.brands
-    unknown = [b for b in chosen if b not in market.ratings]
-    if unknown:
-        raise KeyError(f"unknown brand(s) {', '.join(unknown)} in {market_file}; brands: "
-                       f"{', '.join(market.brands)}")
-    ref_attrs = reference_attributes(reference_metrics)
-    ref_vec = np.array([ref_attrs[a] for a in ATTRIBUTES])
-
-    def named(v: np.ndarray) -> dict[str, float]:
-        return dict(zip(ATTRIBUTES, map(float, v), strict=True))
-
-    out: dict[str, Any] = {
-        "market_file": str(market_file),
-        "reference_brand": market.reference_brand,
-        "reference_attributes": ref_attrs,
-        "brands": {},
-        "tradeoff_weights": {n: named(w) for n, w in market.tradeoff_weights.items()},
-    }
-    if vehicle_metrics is not None:
-        out["vehicle_attributes"] = reference_attributes(reference_metrics, vehicle_metrics)
-    for b in chosen:
-        out["brands"][b] = {
-            "ratings": named(market.ratings[b]),
-            "percent_difference": named(market.pct_difference(b)),
-            "percent_difference_source": "published" if b in market.published_pct else "computed",
-            "percent_difference_computed": named(market.computed_pct_difference(b)),
-            "dna_weights": named(market.dna_weights(b)),
-            "desired_targets": named(market.desired_targets(b, ref_vec)),
-        }
-    return out
-
-
-def default_run_folder(study_file: str | Path) -> Path:
-    """Return the default run folder: ``<study stem>_out`` next to the study file."""
-    study_file = Path(study_file)
-    return study_file.with_name(f"{study_file.stem}_out")
-
-
-def run_study(
-    file: str | Path,
-    out: str | Path | None = None,
-    profile: str | None = None,
-    seed: int | None = None,
-    quiet: bool = False,
-    resume: bool = False,
-    force: bool = False,
-) -> Path:
-    """Validate and run a study; write everything into one run folder; return its path.
-
-    Everything the run would reject is found before the folder is touched (the study, its
-    referenced files, ``--seed``, the folder itself). The expanded study (defaults filled
-    in, seed and profile applied) is written first, then ``results.json``, then the kind's
-    tables, figures and ``report.md``; ``status.json`` says which steps finished. An
-    interrupted (Ctrl-C, SIGTERM) or failed run is marked as such and leaves only complete
-    files behind; ``resume`` continues it, keeping the units it finished
-    (:func:`mdo_handling.runfolder.open_run_folder` says what is refused).
-    """
-    from mdo_handling.progress import Progress
-    from mdo_handling.runfolder import open_run_folder
-    from mdo_handling.study import KINDS
-
-    study = load_study(file, profile, seed)
-    kind = KINDS[study.kind]
-    if kind.run is None:
-        raise StudyError([Problem(str(file), None, "kind",
-                                  f"study kind {study.kind!r} cannot be run")])
-    expanded = {**study.data, "_source": str(study.file), "_profile": profile}
-    folder = open_run_folder(out if out is not None else default_run_folder(file), expanded,
-                             resume=resume, force=force)
-    progress = Progress(quiet)
-    try:
-        progress(f"{study.kind} study {study.file.name} -> {folder.root}"
-                 + (" (resuming)" if folder.resuming else ""))
-        folder.write_yaml("study.expanded.yaml", expanded)
-        folder.step_done("study.expanded.yaml")
-        results = kind.run(study, folder, progress)
-        folder.write_json("results.json", results)
-        folder.step_done("results.json")
-        if kind.report is not None:
-            kind.report(folder, results)
-            folder.step_done("report")
-    except KeyboardInterrupt as exc:
-        folder.finish("interrupted", str(exc) or "interrupted by the user (Ctrl-C)")
-        raise
-    except BaseException as exc:
-        folder.finish("failed", f"{type(exc).__name__}: {exc}")
-        raise
-    folder.finish("finished")
-    progress(f"done: {folder.root}")
-    return folder.root
-
-
-def report_run(run_dir: str | Path) -> Path:
-    """Rebuild the tables, figures and ``report.md`` of a finished run without re-running."""
-    from mdo_handling.documents import read_yaml
-    from mdo_handling.runfolder import RunFolder, previous_status
-    from mdo_handling.study import KINDS, ensure_builtin_kinds
-
-    ensure_builtin_kinds()  # the lazily registered kinds (their reports) must be known
-    run_dir = Path(run_dir)
-    expanded = run_dir / "study.expanded.yaml"
-    results = run_dir / "results.json"
-    for needed in (expanded, results):
-        if not needed.is_file():
-            state = (previous_status(run_dir) or {}).get("state") if expanded.is_file() \
-                else None
-            hint = (f" (the run did not finish: {state}; continue it with `mdo-handling run "
-                    f"STUDY --out {run_dir} --resume`)" if state else "")
-            raise StudyError([Problem(str(needed), None, "",
-                                      f"not found: is this a finished run folder?{hint}")])
-    data, _ = read_yaml(expanded)
-    kind_name = data.get("kind") if isinstance(data, dict) else None
-    if kind_name not in KINDS or KINDS[kind_name].report is None:
-        raise StudyError([Problem(str(expanded), None, "kind",
-                                  f"no report for study kind {kind_name!r}")])
-    folder = RunFolder(run_dir)
-    try:
-        results_data = folder.read_json("results.json")
-    except ValueError as exc:
-        raise StudyError([Problem(str(results), None, "", f"not valid JSON: {exc}")]
-                         ) from None
-    KINDS[kind_name].report(folder, results_data)
-    return run_dir
 
 
 def write_study_n2(file: str | Path, out: str | Path, level: int | None = None,

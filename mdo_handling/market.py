@@ -19,12 +19,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from mdo_handling import ATTRIBUTES
 from mdo_handling import schema as s
 from mdo_handling.documents import load_document
+from mdo_handling.registry import metric_definitions
 
 _ratings = s.section({a: s.number(f"{a} rating", minimum=1.0, maximum=5.0) for a in ATTRIBUTES})
 _percents = s.section({a: s.number(f"{a} % difference", minimum=-100.0) for a in ATTRIBUTES})
@@ -152,3 +154,84 @@ def _fail(file: str | Path, key: str, message: str) -> None:
     from mdo_handling.schema import Problem, StudyError
 
     raise StudyError([Problem(str(file), None, key, message)])
+
+
+def _metric_vector(metrics: list[Any], values: dict[str, float], what: str) -> np.ndarray:
+    unknown = sorted(set(values) - {m.id for m in metrics})
+    if unknown:
+        raise KeyError(
+            f"{what}: unknown metric id(s) {', '.join(unknown)}; known: "
+            f"{', '.join(m.id for m in metrics)}"
+        )
+    return np.array([values.get(m.id, m.reference_value) for m in metrics], float)
+
+
+def reference_attributes(
+    reference_metrics: dict[str, float] | None = None,
+    vehicle_metrics: dict[str, float] | None = None,
+) -> dict[str, float]:
+    """Return the attributes (Eq. 2) of a vehicle's metrics normalized by a reference's.
+
+    With no arguments both are the metric plugins' reference values (Table 8), every
+    normalized metric is one and the result is case study 1's step one.
+    """
+    from components.brand_scoring import attributes
+
+    metrics = metric_definitions()
+    ref = _metric_vector(metrics, reference_metrics or {}, "reference_metrics")
+    veh = ref if vehicle_metrics is None else _metric_vector(metrics, vehicle_metrics,
+                                                              "vehicle_metrics")
+    a = attributes(veh, ref, metrics)[0]
+    return dict(zip(ATTRIBUTES, map(float, a), strict=True))
+
+
+def market_report(
+    market_file: str | Path,
+    brands: list[str] | None = None,
+    reference_metrics: dict[str, float] | None = None,
+    vehicle_metrics: dict[str, float] | None = None,
+) -> dict[str, Any]:
+    """Return % differences, DNA weights and desired targets for every brand.
+
+    Parameters
+    ----------
+    market_file : str or Path
+        Market-data YAML file.
+    brands : list of str, optional
+        Subset of brands; all when omitted.
+    reference_metrics : dict, optional
+        Reference vehicle's metrics (defaults: Table 8 via the metric plugins).
+    vehicle_metrics : dict, optional
+        A vehicle to score against the reference (its attributes are reported too).
+    """
+    market = load_market(market_file)
+    chosen = brands or market.brands
+    unknown = [b for b in chosen if b not in market.ratings]
+    if unknown:
+        raise KeyError(f"unknown brand(s) {', '.join(unknown)} in {market_file}; brands: "
+                       f"{', '.join(market.brands)}")
+    ref_attrs = reference_attributes(reference_metrics)
+    ref_vec = np.array([ref_attrs[a] for a in ATTRIBUTES])
+
+    def named(v: np.ndarray) -> dict[str, float]:
+        return dict(zip(ATTRIBUTES, map(float, v), strict=True))
+
+    out: dict[str, Any] = {
+        "market_file": str(market_file),
+        "reference_brand": market.reference_brand,
+        "reference_attributes": ref_attrs,
+        "brands": {},
+        "tradeoff_weights": {n: named(w) for n, w in market.tradeoff_weights.items()},
+    }
+    if vehicle_metrics is not None:
+        out["vehicle_attributes"] = reference_attributes(reference_metrics, vehicle_metrics)
+    for b in chosen:
+        out["brands"][b] = {
+            "ratings": named(market.ratings[b]),
+            "percent_difference": named(market.pct_difference(b)),
+            "percent_difference_source": "published" if b in market.published_pct else "computed",
+            "percent_difference_computed": named(market.computed_pct_difference(b)),
+            "dna_weights": named(market.dna_weights(b)),
+            "desired_targets": named(market.desired_targets(b, ref_vec)),
+        }
+    return out

@@ -210,3 +210,18 @@ def suspensions() -> Registry:
 def clear_cache() -> None:
     """Forget discovered and loaded plugins (after installing a distribution at run time)."""
     _REGISTRIES.clear()
+
+
+def metric_definitions(with_attributes_only: bool = True) -> list[Any]:
+    """Return the installed metric plugins as instances, ordered by K index then id.
+
+    Parameters
+    ----------
+    with_attributes_only : bool
+        Keep only the metrics associated with at least one attribute (Table 5).
+    """
+    loaded, _ = metrics().load_all()
+    found = [cls() for cls in loaded.values()]
+    if with_attributes_only:
+        found = [m for m in found if m.attributes]
+    return sorted(found, key=lambda m: (m.k_index is None, m.k_index or 0, m.id))

@@ -27,7 +27,7 @@ from mdo_handling.vehicle import Vehicle, load_vehicle
 
 
 def _metric_objects() -> list[Any]:
-    from mdo_handling.api import metric_definitions
+    from mdo_handling.registry import metric_definitions
 
     return metric_definitions(with_attributes_only=False)
 

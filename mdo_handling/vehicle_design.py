@@ -189,7 +189,7 @@ class VehicleDesignSetup:
 
     def __init__(self, section: Mapping[str, Any], objective: Mapping[str, Any]) -> None:
         from mdo_handling import registry
-        from mdo_handling.api import metric_definitions
+        from mdo_handling.registry import metric_definitions
         from mdo_handling.vehicle import load_vehicle
 
         self.section = section

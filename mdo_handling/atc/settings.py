@@ -1,12 +1,12 @@
 """The ``atc`` study-file section (coordination and sub-solver settings) and its driver.
 
-Importing this module registers the shared section ``atc`` in
-:data:`mdo_handling.study.kinds.SHARED_SECTIONS`, so that a study kind that runs ATC lists
-``"atc"`` among its shared sections. :func:`driver_from_settings` turns the validated
-section into an :class:`~mdo_handling.atc.driver.ATCDriver`. An absent tolerance takes the
-sub-solver's default (the driver's ``"auto"``); a tolerance of ``0`` for ``tol_multiplier``
-or ``tol_dual`` is not allowed (it could never be met); to skip one of these criteria in
-Python pass ``None`` to the driver option.
+:mod:`mdo_handling.study.kinds` registers :data:`SECTION` as the shared section ``atc``, so
+that a study kind that runs ATC lists ``"atc"`` among its shared sections (the study
+package calls down into this module, never the reverse). :func:`driver_from_settings`
+turns the validated section into an :class:`~mdo_handling.atc.driver.ATCDriver`. An
+absent tolerance takes the sub-solver's default (the driver's ``"auto"``); a tolerance of
+``0`` for ``tol_multiplier`` or ``tol_dual`` is not allowed (it could never be met); to
+skip one of these criteria in Python pass ``None`` to the driver option.
 """
 
 from __future__ import annotations
@@ -15,10 +15,9 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from mdo_handling import schema as s
 from mdo_handling.atc.driver import ATCDriver
 from mdo_handling.atc.solvers import GASubSolver, GradientSubSolver, SubSolver
-from mdo_handling.study import schema as s
-from mdo_handling.study.kinds import SHARED_SECTIONS
 
 SUBSOLVER_SECTION = s.section({
     "kind": s.string("Sub-problem solver: the GA sub-driver or a gradient-based SciPy method.",
@@ -72,8 +71,6 @@ SECTION = s.section({
     "w_max": s.number("Cap on the weights.", default=1e3, minimum=0.0),
     "subsolver": SUBSOLVER_SECTION,
 }, "Analytical target cascading: coordination and sub-problem solver (docs/atc.md).")
-
-SHARED_SECTIONS.setdefault("atc", SECTION)
 
 _DRIVER_KEYS = ("scheme", "order", "max_iter", "inner_max_iter", "inner_tol",
                 "tol_consistency", "tol_change", "tol_multiplier", "tol_dual",

@@ -83,7 +83,7 @@ def _bad(study, name: str, message: str) -> None:
 
 
 def _load_source(name: str, spec: dict[str, Any], study, folder, progress) -> dict[str, Any]:
-    from mdo_handling.api import run_study
+    from mdo_handling.study.runner import run_study
 
     kind = DIAGRAMS[name][0]
     if spec["run"] is not None:

@@ -82,7 +82,7 @@ CATEGORIES = ("in both", "only here", "only in the dissertation", "in neither")
 
 def load_benchmark(file: str | Path) -> dict[str, Any]:
     """Read a benchmark metrics file; unknown metric ids are an error naming them."""
-    from mdo_handling.api import metric_definitions
+    from mdo_handling.registry import metric_definitions
 
     data = load_document(Path(file), BENCHMARK_FILE)
     known = {m.id for m in metric_definitions(with_attributes_only=False)}
@@ -96,7 +96,7 @@ def load_benchmark(file: str | Path) -> dict[str, Any]:
 
 def objective_of(study) -> dict[str, Any]:
     """The benchmark-matching objective of a ``benchmark_match`` study."""
-    from mdo_handling.api import metric_definitions
+    from mdo_handling.registry import metric_definitions
 
     sec = study.section
     bench = load_benchmark(sec["benchmark"])

@@ -72,7 +72,7 @@ def market_brands(ctx: Context, keypath: tuple, market_file: str, brands: list[s
 
 def metric_ids(with_attributes_only: bool = False) -> list[str]:
     """The installed metric ids."""
-    from mdo_handling.api import metric_definitions
+    from mdo_handling.registry import metric_definitions
 
     return [m.id for m in metric_definitions(with_attributes_only=with_attributes_only)]
 

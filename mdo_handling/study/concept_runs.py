@@ -142,7 +142,7 @@ def load_published(file: str | None) -> dict[str, Any] | None:
     """
     if file is None:
         return None
-    from mdo_handling.api import metric_definitions
+    from mdo_handling.registry import metric_definitions
     from mdo_handling.study import Problem, StudyError, load_document
     from mdo_handling.study import schema as s
 

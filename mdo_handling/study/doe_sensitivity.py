@@ -111,8 +111,8 @@ def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
 
 def run(study, folder, progress) -> dict[str, Any]:
     """Sample, evaluate every metric, correlate and (optionally) compute Sobol' indices."""
-    from mdo_handling.api import metric_definitions
     from mdo_handling.population import bounds, evaluate_metrics
+    from mdo_handling.registry import metric_definitions
     from mdo_handling.sensitivity import (
         sobol_design,
         sobol_sensitivity,

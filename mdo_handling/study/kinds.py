@@ -11,7 +11,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from mdo_handling.study import schema as s
+from mdo_handling import schema as s
+from mdo_handling.atc import settings as atc_settings
 
 SCHEMA_VERSION = 1
 
@@ -27,7 +28,7 @@ COMMON_FIELDS: dict[str, s.Field] = {
     ),
 }
 
-SHARED_SECTIONS: dict[str, s.Field] = {}
+SHARED_SECTIONS: dict[str, s.Field] = {"atc": atc_settings.SECTION}
 """Sections several kinds use (vehicle, ga, atc, ...), registered by their issues' code."""
 
 

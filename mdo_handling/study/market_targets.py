@@ -44,7 +44,7 @@ def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
 
 def run(study, folder, progress) -> dict[str, Any]:
     """Compute the market report of the study's market file."""
-    from mdo_handling.api import market_report
+    from mdo_handling.market import market_report
 
     sec = study.section
     progress(f"market research from {sec['market']}")

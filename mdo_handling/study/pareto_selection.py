@@ -72,11 +72,11 @@ def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
 def run(study, folder, progress) -> dict[str, Any]:
     """Run the GA for each objective set and pick one Pareto design per brand."""
     from components.brand_scoring import attributes
-    from mdo_handling.api import metric_definitions
     from mdo_handling.ga import run_ga
     from mdo_handling.market import load_market
     from mdo_handling.pareto import build_problem, select_by_goal_programming
     from mdo_handling.population import evaluate_metrics
+    from mdo_handling.registry import metric_definitions
     from mdo_handling.vehicle import load_vehicle
 
     sec = study.section

@@ -1,0 +1,106 @@
+"""Running a study into its run folder, and rebuilding a run's report (the CLI's ``run``
+and ``report``; :mod:`mdo_handling.api` re-exports them).
+
+Here rather than in the facade so that a study kind that runs other studies (``bandwidth``)
+calls down, not up into the API.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from mdo_handling.schema import Problem, StudyError
+from mdo_handling.study import load_study
+
+
+def default_run_folder(study_file: str | Path) -> Path:
+    """Return the default run folder: ``<study stem>_out`` next to the study file."""
+    study_file = Path(study_file)
+    return study_file.with_name(f"{study_file.stem}_out")
+
+
+def run_study(
+    file: str | Path,
+    out: str | Path | None = None,
+    profile: str | None = None,
+    seed: int | None = None,
+    quiet: bool = False,
+    resume: bool = False,
+    force: bool = False,
+) -> Path:
+    """Validate and run a study; write everything into one run folder; return its path.
+
+    Everything the run would reject is found before the folder is touched (the study, its
+    referenced files, ``--seed``, the folder itself). The expanded study (defaults filled
+    in, seed and profile applied) is written first, then ``results.json``, then the kind's
+    tables, figures and ``report.md``; ``status.json`` says which steps finished. An
+    interrupted (Ctrl-C, SIGTERM) or failed run is marked as such and leaves only complete
+    files behind; ``resume`` continues it, keeping the units it finished
+    (:func:`mdo_handling.runfolder.open_run_folder` says what is refused).
+    """
+    from mdo_handling.progress import Progress
+    from mdo_handling.runfolder import open_run_folder
+    from mdo_handling.study import KINDS
+
+    study = load_study(file, profile, seed)
+    kind = KINDS[study.kind]
+    if kind.run is None:
+        raise StudyError([Problem(str(file), None, "kind",
+                                  f"study kind {study.kind!r} cannot be run")])
+    expanded = {**study.data, "_source": str(study.file), "_profile": profile}
+    folder = open_run_folder(out if out is not None else default_run_folder(file), expanded,
+                             resume=resume, force=force)
+    progress = Progress(quiet)
+    try:
+        progress(f"{study.kind} study {study.file.name} -> {folder.root}"
+                 + (" (resuming)" if folder.resuming else ""))
+        folder.write_yaml("study.expanded.yaml", expanded)
+        folder.step_done("study.expanded.yaml")
+        results = kind.run(study, folder, progress)
+        folder.write_json("results.json", results)
+        folder.step_done("results.json")
+        if kind.report is not None:
+            kind.report(folder, results)
+            folder.step_done("report")
+    except KeyboardInterrupt as exc:
+        folder.finish("interrupted", str(exc) or "interrupted by the user (Ctrl-C)")
+        raise
+    except BaseException as exc:
+        folder.finish("failed", f"{type(exc).__name__}: {exc}")
+        raise
+    folder.finish("finished")
+    progress(f"done: {folder.root}")
+    return folder.root
+
+
+def report_run(run_dir: str | Path) -> Path:
+    """Rebuild the tables, figures and ``report.md`` of a finished run without re-running."""
+    from mdo_handling.documents import read_yaml
+    from mdo_handling.runfolder import RunFolder, previous_status
+    from mdo_handling.study import KINDS, ensure_builtin_kinds
+
+    ensure_builtin_kinds()  # the lazily registered kinds (their reports) must be known
+    run_dir = Path(run_dir)
+    expanded = run_dir / "study.expanded.yaml"
+    results = run_dir / "results.json"
+    for needed in (expanded, results):
+        if not needed.is_file():
+            state = (previous_status(run_dir) or {}).get("state") if expanded.is_file() \
+                else None
+            hint = (f" (the run did not finish: {state}; continue it with `mdo-handling run "
+                    f"STUDY --out {run_dir} --resume`)" if state else "")
+            raise StudyError([Problem(str(needed), None, "",
+                                      f"not found: is this a finished run folder?{hint}")])
+    data, _ = read_yaml(expanded)
+    kind_name = data.get("kind") if isinstance(data, dict) else None
+    if kind_name not in KINDS or KINDS[kind_name].report is None:
+        raise StudyError([Problem(str(expanded), None, "kind",
+                                  f"no report for study kind {kind_name!r}")])
+    folder = RunFolder(run_dir)
+    try:
+        results_data = folder.read_json("results.json")
+    except ValueError as exc:
+        raise StudyError([Problem(str(results), None, "", f"not valid JSON: {exc}")]
+                         ) from None
+    KINDS[kind_name].report(folder, results_data)
+    return run_dir
