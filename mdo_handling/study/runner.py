@@ -76,7 +76,7 @@ def run_study(
 def report_run(run_dir: str | Path) -> Path:
     """Rebuild the tables, figures and ``report.md`` of a finished run without re-running."""
     from mdo_handling.documents import read_yaml
-    from mdo_handling.runfolder import RunFolder, previous_status
+    from mdo_handling.runfolder import RunFolder, RunLock, previous_status
     from mdo_handling.study import KINDS, ensure_builtin_kinds
 
     ensure_builtin_kinds()  # the lazily registered kinds (their reports) must be known
@@ -102,5 +102,10 @@ def report_run(run_dir: str | Path) -> Path:
     except ValueError as exc:
         raise StudyError([Problem(str(results), None, "", f"not valid JSON: {exc}")]
                          ) from None
-    KINDS[kind_name].report(folder, results_data)
+    lock = RunLock(run_dir)  # no run may write into the folder while its report is rebuilt
+    lock.acquire()
+    try:
+        KINDS[kind_name].report(folder, results_data)
+    finally:
+        lock.release()
     return run_dir
