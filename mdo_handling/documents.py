@@ -102,127 +102,220 @@ _STR, _MAP, _SEQ = ("tag:yaml.org,2002:str", "tag:yaml.org,2002:map",
                     "tag:yaml.org,2002:seq")
 
 
-class _Walk:
-    """One iterative pass over a composed document: limits, duplicate keys, lines, data.
+class _Frame:
+    """An open mapping or sequence while its events stream in."""
 
-    A node met a second time is an alias (PyYAML shares the anchored node); its subtree is
-    walked again, within ``max_alias_nodes``, so that the depth limit holds for the expanded
-    document, while the data shares the object built the first time. Plain maps, lists and
-    scalars are built here; a document with merge keys, complex keys or collection tags
-    (``!!set``, ``!!omap``) is left to PyYAML's safe constructor (:attr:`plain` False).
+    __slots__ = (
+        "anchor",
+        "deepest",
+        "key",
+        "keypath",
+        "merge",
+        "merges",
+        "seen",
+        "start",
+        "value",
+    )
+
+    def __init__(self, value: Any, keypath: tuple, anchor: str | None, start: int,
+                 depth: int):
+        self.value, self.keypath, self.anchor = value, keypath, anchor
+        self.start, self.deepest = start, depth
+        self.key: Any = _NO_KEY
+        self.merge = False
+        self.seen: dict[Any, int] = {}
+        self.merges: list[dict] = []
+
+
+_NO_KEY = object()
+
+
+class _Builder:
+    """Build the data and the line map from the parser's event stream, within the limits.
+
+    No node graph is kept: memory is the data and the line map. An alias shares the object
+    built for its anchor and counts the anchor's expanded size (``max_alias_nodes``) and
+    depth (``max_depth``); an alias of an anchor still open is recursive. Keys must be
+    scalars and unique in their mapping (the merge key ``<<`` merges as YAML says: explicit
+    keys win, then earlier merged mappings).
     """
 
     def __init__(self, file: Path, loader: Any, limits: ParserLimits):
         self.file, self.loader, self.limits = file, loader, limits
         self.lines: dict[tuple, int] = {}
-        self.built: dict[int, Any] = {}
-        self.plain = True
+        self.anchors: dict[str, tuple[Any, int, int] | None] = {}
+        self.expanded = 0  # nodes of the expanded document so far
         self.aliases = self.alias_nodes = 0
 
-    def _fail(self, node: yaml.Node, message: str, keypath: tuple = ()) -> StudyError:
-        """The error at ``keypath``'s line (where an alias is used), else at the node's."""
-        line = self.lines.get(keypath) if keypath else None
-        return _problem(self.file, line or node.start_mark.line + 1, message, keypath)
+    def _fail(self, event: Any, message: str, keypath: tuple = ()) -> StudyError:
+        return _problem(self.file, event.start_mark.line + 1, message, keypath)
 
-    def _value(self, node: yaml.Node) -> Any:
-        if isinstance(node, yaml.ScalarNode):
-            if node.tag == _STR:
-                return node.value
+    def _scalar(self, event: Any) -> tuple[str, Any]:
+        """The tag and the value of a scalar event."""
+        tag = event.tag
+        if tag is None or tag == "!":
+            tag = self.loader.resolve(yaml.ScalarNode, event.value, event.implicit)
+        if tag == _STR or tag == _MERGE_TAG:
+            return tag, event.value
+        construct = self.loader.yaml_constructors.get(tag)
+        if construct is None:
+            raise self._fail(event, f"the tag {tag!r} is not allowed (only YAML's standard "
+                             "safe tags)")
+        node = yaml.ScalarNode(tag, event.value, event.start_mark, event.end_mark,
+                               event.style)
+        try:
+            return tag, construct(self.loader, node)
+        except (ValueError, OverflowError, yaml.YAMLError) as exc:
+            raise self._fail(event, f"cannot read the value: {exc}") from None
+
+    def _child_keypath(self, frame: _Frame | None) -> tuple:
+        if frame is None:
+            return ()
+        if isinstance(frame.value, list):
+            return (*frame.keypath, len(frame.value))
+        return (*frame.keypath, frame.key)
+
+    def _attach(self, frame: _Frame, value: Any, event: Any, is_scalar: bool,
+                merge_key: bool = False) -> None:
+        """Put a finished value (or key) into the open collection ``frame``."""
+        line = event.start_mark.line + 1
+        if isinstance(frame.value, list):
+            self.lines.setdefault((*frame.keypath, len(frame.value)), line)
+            frame.value.append(value)
+            return
+        if frame.key is _NO_KEY:  # a key
+            if not is_scalar:
+                raise self._fail(event, "a key must be a scalar (text or a number)",
+                                 frame.keypath)
+            if merge_key:
+                frame.key, frame.merge = "<<", True
+                return
             try:
-                return self.loader.construct_object(node)
-            except (ValueError, OverflowError) as exc:  # e.g. an integer of 5000 digits
-                raise self._fail(node, f"cannot read the value: {exc}") from None
-        if isinstance(node, yaml.MappingNode) and node.tag == _MAP:
-            return {}
-        if isinstance(node, yaml.SequenceNode) and node.tag == _SEQ:
-            return [None] * len(node.value)
-        self.plain = False
-        return None
+                first = frame.seen.get(value)
+            except TypeError:  # an alias of a collection used as a key
+                raise self._fail(event, "a key must be a scalar", frame.keypath) from None
+            if first is not None:
+                raise _problem(self.file, line, f"duplicate key {value!r} (lines {first} "
+                               f"and {line}): each key may be given once",
+                               (*frame.keypath, value))
+            frame.seen[value] = line
+            frame.key = value
+            self.lines.setdefault((*frame.keypath, value), line)
+            return
+        if frame.merge:
+            merged = value if isinstance(value, list) else [value]
+            if not all(isinstance(m, dict) for m in merged):
+                raise self._fail(event, "a merge key '<<' takes a mapping or a list of "
+                                 "mappings", frame.keypath)
+            frame.merges += merged
+        else:
+            frame.value[frame.key] = value
+        frame.key, frame.merge = _NO_KEY, False
 
-    def _alias(self, node: yaml.Node, keypath: tuple, in_alias: bool) -> None:
+    def _alias(self, event: Any, stack: list[_Frame]) -> Any:
         limits = self.limits
-        if not in_alias:
-            self.aliases += 1
-            if self.aliases > limits.max_aliases:
-                raise self._fail(node, f"more than {limits.max_aliases} aliases; refused "
-                                 "(parser limit)", keypath)
-        self.alias_nodes += 1
+        keypath = self._child_keypath(stack[-1] if stack else None)
+        if event.anchor not in self.anchors:
+            raise self._fail(event, f"YAML syntax error: found undefined alias "
+                             f"{event.anchor!r}")
+        found = self.anchors[event.anchor]
+        if found is None:
+            raise self._fail(event, "recursive alias (an anchor used inside itself) is not "
+                             "allowed", keypath)
+        value, size, depth = found
+        self.aliases += 1
+        if self.aliases > limits.max_aliases:
+            raise self._fail(event, f"more than {limits.max_aliases} aliases; refused "
+                             "(parser limit)", keypath)
+        self.alias_nodes += size
         if self.alias_nodes > limits.max_alias_nodes:
-            raise self._fail(node, f"aliases expand to more than {limits.max_alias_nodes} "
+            raise self._fail(event, f"aliases expand to more than {limits.max_alias_nodes} "
                              "nodes; refused (parser limit)", keypath)
+        if len(stack) + depth > limits.max_depth:
+            raise self._fail(event, f"nested deeper than {limits.max_depth} levels; refused "
+                             "(parser limit)", keypath)
+        self.expanded += size
+        for frame in stack:
+            frame.deepest = max(frame.deepest, len(stack) + depth)
+        return value
 
-    def run(self, root: yaml.Node) -> Any:
-        """Walk the document from ``root``; return its data (None if not :attr:`plain`)."""
-        built, lines = self.built, self.lines
-        path: list[int] = []  # ids of the nodes from the root to the current one
-        top: list[Any] = [None]
-        # (node, key path, depth, inside an alias, parent container, slot in it)
-        stack: list[tuple[yaml.Node, tuple, int, bool, Any, Any]] = [
-            (root, (), 0, False, top, 0)]
-        while stack:
-            node, keypath, depth, in_alias, parent, slot = stack.pop()
-            del path[depth:]
-            ident = id(node)
-            if ident in path:
-                raise self._fail(node, "recursive alias (an anchor used inside itself) is "
-                                 "not allowed", keypath)
-            path.append(ident)
-            if depth > self.limits.max_depth:
-                raise self._fail(node, f"nested deeper than {self.limits.max_depth} levels; "
-                                 "refused (parser limit)", keypath)
-            revisit = ident in built
-            if revisit:
-                self._alias(node, keypath, in_alias)
-                in_alias = True
-                value = built[ident]
+    def run(self) -> Any:
+        """Consume the event stream; return the document's data (None if empty)."""
+        loader = self.loader
+        stack: list[_Frame] = []
+        root: Any = None
+        documents = 0
+        while True:
+            event = loader.get_event()
+            kind = type(event)
+            top = stack[-1] if stack else None
+            if kind is yaml.ScalarEvent:
+                self.expanded += 1
+                tag, value = self._scalar(event)
+                if event.anchor is not None:
+                    self.anchors[event.anchor] = (value, 1, 0)
+                scalar, merge_key = True, tag == _MERGE_TAG
+            elif kind is yaml.AliasEvent:
+                value = self._alias(event, stack)
+                scalar, merge_key = not isinstance(value, dict | list), False
+            elif kind in (yaml.MappingStartEvent, yaml.SequenceStartEvent):
+                self._open(event, kind is yaml.MappingStartEvent, stack)
+                continue
+            elif kind in (yaml.MappingEndEvent, yaml.SequenceEndEvent):
+                value = self._close(stack)
+                top = stack[-1] if stack else None
+                scalar, merge_key = False, False
+            elif kind is yaml.DocumentStartEvent:
+                documents += 1
+                if documents > 1:
+                    raise self._fail(event, "YAML syntax error: expected a single document "
+                                     "in the stream, but found another document")
+                continue
+            elif kind is yaml.StreamEndEvent:
+                return root
+            else:  # stream start, document end
+                continue
+            if top is None:
+                root = value
             else:
-                value = built[ident] = self._value(node)
-            if self.plain:
-                parent[slot] = value
-            if isinstance(node, yaml.MappingNode):
-                self._push_mapping(node, keypath, depth, in_alias, value, revisit, stack)
-            elif isinstance(node, yaml.SequenceNode):
-                floor = lines.get(keypath, 0)  # an alias item's mark is its anchor's
-                for i in range(len(node.value) - 1, -1, -1):
-                    item = node.value[i]
-                    key = (*keypath, i)
-                    lines.setdefault(key, max(item.start_mark.line + 1, floor))
-                    stack.append((item, key, depth + 1, in_alias, value if not revisit
-                                  else [None] * len(node.value), i))
-        return top[0] if self.plain else None
+                self._attach(top, value, event, scalar, merge_key)
 
-    def _push_mapping(self, node: yaml.MappingNode, keypath: tuple, depth: int,
-                      in_alias: bool, value: Any, revisit: bool, stack: list) -> None:
-        first: dict[tuple, int] = {}
-        sink: dict = {} if revisit else value
-        items = []
-        for key_node, value_node in node.value:
-            line = key_node.start_mark.line + 1
-            if not isinstance(key_node, yaml.ScalarNode) or key_node.tag == _MERGE_TAG:
-                self.plain = False
-                key = (*keypath, key_node.value if isinstance(key_node, yaml.ScalarNode)
-                       else "?")
-            else:
-                ident_key = (key_node.tag, key_node.value)
-                if ident_key in first:
-                    raise _problem(self.file, line, f"duplicate key {key_node.value!r} "
-                                   f"(lines {first[ident_key]} and {line}): each key may be "
-                                   "given once", (*keypath, key_node.value))
-                first[ident_key] = line
-                key = (*keypath, key_node.value)
-                if self.plain:
-                    slot = self._value(key_node)
-                    try:
-                        hash(slot)
-                    except TypeError:
-                        self.plain = False
-                    items.append((value_node, key, slot))
-                    self.lines.setdefault(key, line)
-                    continue
-            self.lines.setdefault(key, line)
-            items.append((value_node, key, None))
-        for value_node, key, slot in reversed(items):
-            stack.append((value_node, key, depth + 1, in_alias, sink, slot))
+    def _open(self, event: Any, mapping: bool, stack: list[_Frame]) -> None:
+        limits = self.limits
+        top = stack[-1] if stack else None
+        if event.tag not in (None, "!", _MAP if mapping else _SEQ):
+            raise self._fail(event, f"the tag {event.tag!r} is not allowed on a "
+                             "collection (only plain mappings and lists)")
+        if top is not None and not isinstance(top.value, list) and top.key is _NO_KEY:
+            raise self._fail(event, "a key must be a scalar (text or a number)", top.keypath)
+        keypath = self._child_keypath(top)
+        depth = len(stack) + 1
+        if depth > limits.max_depth:
+            raise self._fail(event, f"nested deeper than {limits.max_depth} levels; refused "
+                             "(parser limit)", keypath)
+        if top is not None and isinstance(top.value, list):
+            self.lines.setdefault(keypath, event.start_mark.line + 1)
+        self.expanded += 1
+        if event.anchor is not None:
+            self.anchors[event.anchor] = None  # open: an alias to it is recursive
+        stack.append(_Frame({} if mapping else [], keypath, event.anchor, self.expanded,
+                            depth))
+
+    def _close(self, stack: list[_Frame]) -> Any:
+        frame = stack.pop()
+        value = frame.value
+        if frame.merges:
+            merged: dict = {}
+            for m in reversed(frame.merges):
+                merged.update(m)
+            merged.update(value)
+            value = merged
+        if frame.anchor is not None:
+            self.anchors[frame.anchor] = (value, self.expanded - frame.start + 1,
+                                          frame.deepest - len(stack))
+        if stack:
+            stack[-1].deepest = max(stack[-1].deepest, frame.deepest)
+        return value
 
 
 def read_yaml(file: str | Path, limits: ParserLimits | None = None
@@ -250,14 +343,8 @@ def read_yaml(file: str | Path, limits: ParserLimits | None = None
     text = _decode(file, raw)
     loader = _Loader(text)
     try:
-        node = loader.get_single_node()
-        if node is None:
-            return None, {}
-        walk = _Walk(file, loader, limits)
-        data = walk.run(node)
-        lines = walk.lines
-        if not walk.plain:
-            data = loader.construct_document(node)
+        builder = _Builder(file, loader, limits)
+        data = builder.run()
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = mark.line + 1 if mark is not None else None
@@ -272,7 +359,7 @@ def read_yaml(file: str | Path, limits: ParserLimits | None = None
         raise _problem(file, None, f"cannot read a value: {exc}") from None
     finally:
         loader.dispose()
-    return data, lines
+    return data, builder.lines
 
 
 def load_document(file: str | Path, declaration: schema.Field) -> dict[str, Any]:
