@@ -9,14 +9,16 @@ files) goes through :func:`read_yaml`, which:
   safe constructor only (no Python tags);
 * reads ``1e-6``, ``2E3`` and ``1.5e3`` as numbers (YAML 1.2's float form; PyYAML's YAML 1.1
   resolver wants a dot and a signed exponent and would read them as strings);
-* refuses, before building any Python object, a document nested deeper than ``max_depth``,
+* refuses, as soon as the parser reaches it, a document nested deeper than ``max_depth``,
   one using more than ``max_aliases`` aliases or whose aliases would expand into more than
-  ``max_alias_nodes`` nodes (a "billion laughs" file), and a recursive alias;
+  ``max_alias_nodes`` nodes (a "billion laughs" file), a recursive alias, a key that is not
+  a scalar, and any tag outside YAML's safe set;
 * refuses a key given twice in one mapping, naming both lines (YAML says keys are unique;
   PyYAML would keep the last silently).
 
-The checks walk the composed node graph once, iteratively (no recursion limit to hit), and
-build the line map on the way, so memory stays proportional to the file.
+The data and the line map are built straight from the parser's event stream, iteratively
+(no recursion limit to hit) and without PyYAML's node graph, so memory is that of the data
+and the line map; an alias shares the object built for its anchor.
 """
 
 from __future__ import annotations
