@@ -23,6 +23,7 @@ and the line map; an alias shares the object built for its anchor.
 
 from __future__ import annotations
 
+import gc
 import re
 import warnings
 from dataclasses import dataclass
@@ -344,6 +345,8 @@ def read_yaml(file: str | Path, limits: ParserLimits | None = None
         raise _problem(file, None, f"cannot read file: {exc.strerror or exc}") from None
     text = _decode(file, raw)
     loader = _Loader(text)
+    collecting = gc.isenabled()
+    gc.disable()  # building many containers triggers full collections over and over
     try:
         builder = _Builder(file, loader, limits)
         data = builder.run()
@@ -361,6 +364,8 @@ def read_yaml(file: str | Path, limits: ParserLimits | None = None
         raise _problem(file, None, f"cannot read a value: {exc}") from None
     finally:
         loader.dispose()
+        if collecting:
+            gc.enable()
     return data, builder.lines
 
 
