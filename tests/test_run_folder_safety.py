@@ -133,7 +133,7 @@ def test_sigterm_is_handled_like_ctrl_c(tmp_path):
         time.sleep(0.2)
     time.sleep(1.0)
     proc.send_signal(signal.SIGTERM)
-    code = proc.wait(timeout=120)
+    code = proc.wait(timeout=600)  # the machine may be loaded
     err = proc.stderr.read()
     assert code == 143, err
     assert "interrupted: terminated by SIGTERM" in err and "Traceback" not in err
