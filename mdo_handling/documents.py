@@ -369,6 +369,32 @@ def read_yaml(file: str | Path, limits: ParserLimits | None = None
     return data, builder.lines
 
 
+class _Dumper(yaml.SafeDumper):
+    """The safe dumper that quotes a string our loader would read as a number (``1e5``)."""
+
+
+def _represent_str(dumper: yaml.SafeDumper, value: str) -> yaml.ScalarNode:
+    style = "'" if _FLOAT.match(value) else None
+    return dumper.represent_scalar("tag:yaml.org,2002:str", value, style=style)
+
+
+_Dumper.add_representer(str, _represent_str)
+
+
+def dump_yaml(payload: Any) -> str:
+    """YAML text of ``payload`` that :func:`read_yaml` reads back as the same data."""
+    return yaml.dump(payload, Dumper=_Dumper, sort_keys=False)
+
+
+def parse_text(text: str) -> Any:
+    """The data of YAML ``text`` read with :func:`read_yaml`'s rules (our own output)."""
+    loader = _Loader(text)
+    try:
+        return _Builder(Path("<text>"), loader, LIMITS).run()
+    finally:
+        loader.dispose()
+
+
 def load_document(file: str | Path, declaration: schema.Field) -> dict[str, Any]:
     """Read and validate a YAML data file against ``declaration``; raise :class:`StudyError`."""
     file = Path(file)

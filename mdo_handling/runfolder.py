@@ -21,8 +21,6 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from mdo_handling import strict_json
 from mdo_handling.atomic import write_atomic
 from mdo_handling.reporting.tables import markdown_table
@@ -117,8 +115,10 @@ class RunLock:
 
 
 def _round_trip(payload: Any) -> Any:
-    """``payload`` as it reads back from ``study.expanded.yaml``."""
-    return yaml.safe_load(yaml.safe_dump(payload, sort_keys=False))
+    """``payload`` as it reads back from ``study.expanded.yaml`` (with our loader's rules)."""
+    from mdo_handling.documents import dump_yaml, parse_text
+
+    return parse_text(dump_yaml(payload))
 
 
 def _previous_run(root: Path) -> tuple[dict[str, Any], dict[str, Any]] | None:
@@ -298,7 +298,9 @@ class RunFolder:
 
     def write_yaml(self, name: str, payload: Any) -> Path:
         """Write YAML atomically."""
-        return self.write_text(name, yaml.safe_dump(payload, sort_keys=False))
+        from mdo_handling.documents import dump_yaml
+
+        return self.write_text(name, dump_yaml(payload))
 
     def write_table(self, stem: str, headers: Sequence[str], rows: Iterable[Sequence[Any]],
                     digits: int = 4) -> tuple[Path, Path]:
