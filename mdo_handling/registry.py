@@ -143,6 +143,7 @@ class Registry:
                 validate()
             except ValueError as exc:
                 raise PluginLoadError(f"plugin {entry.describe()}: {exc}") from exc
+        obj.plugin_entry = entry.describe()  # named in the errors of its computations
         self._loaded[name] = obj
         return obj
 
@@ -162,7 +163,23 @@ class Registry:
             except PluginLoadError as exc:
                 warnings.warn(str(exc), RuntimeWarning, stacklevel=2)
                 failures.append(PluginFailure(entry, str(exc)))
+        self._check_unique_ids(loaded)
         return loaded, failures
+
+    def _check_unique_ids(self, loaded: dict[str, Any]) -> None:
+        """Two entry points whose plugins declare one ``id`` are an error naming both."""
+        by_id: dict[str, str] = {}
+        for name, cls in loaded.items():
+            ident = getattr(cls, "id", None)
+            if not ident:
+                continue
+            if ident in by_id:
+                first, second = self.entries()[by_id[ident]], self.entries()[name]
+                raise DuplicatePluginError(
+                    f"two plugins declare the id {ident!r} in group {self.group!r}: "
+                    f"{first.describe()} and {second.describe()}; uninstall one of the "
+                    f"distributions ({first.distribution!r} or {second.distribution!r})")
+            by_id[ident] = name
 
 
 _REGISTRIES: dict[str, Registry] = {}
@@ -193,3 +210,18 @@ def suspensions() -> Registry:
 def clear_cache() -> None:
     """Forget discovered and loaded plugins (after installing a distribution at run time)."""
     _REGISTRIES.clear()
+
+
+def metric_definitions(with_attributes_only: bool = True) -> list[Any]:
+    """Return the installed metric plugins as instances, ordered by K index then id.
+
+    Parameters
+    ----------
+    with_attributes_only : bool
+        Keep only the metrics associated with at least one attribute (Table 5).
+    """
+    loaded, _ = metrics().load_all()
+    found = [cls() for cls in loaded.values()]
+    if with_attributes_only:
+        found = [m for m in found if m.attributes]
+    return sorted(found, key=lambda m: (m.k_index is None, m.k_index or 0, m.id))

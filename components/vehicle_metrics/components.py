@@ -24,6 +24,7 @@ import numpy as np
 import openmdao.api as om
 
 from components.vehicle_metrics import feasibility
+from components.vehicle_metrics.metric_values import metric_values, require_finite
 from components.vehicle_metrics.model import (
     FEASIBILITY_INPUTS,
     METRIC_IDS,
@@ -253,15 +254,17 @@ class MetricsComp(om.ExplicitComponent):
     def _values(self, responses: Mapping[str, np.ndarray], metrics=None
                 ) -> dict[str, np.ndarray]:
         metrics = self.options["metrics"] if metrics is None else metrics
-        return {m.id: np.asarray(m.compute(responses), dtype=float) for m in metrics}
+        return metric_values(metrics, responses, self.options["vec_size"])
 
     def compute(self, inputs, outputs) -> None:
         responses = {k: np.asarray(inputs[f"response:{k}"]) for k in self._response_units}
         flag = feasibility_flags(responses)
-        if self.options["vec_size"] == 1 and self.options["raise_on_infeasible"]:
+        single = self.options["vec_size"] == 1 and self.options["raise_on_infeasible"]
+        if single:
             feasibility.raise_if_infeasible(responses, flag)
-        with np.errstate(all="ignore"):
-            values = self._values(responses)
+        values = self._values(responses)
+        if single:
+            require_finite(self.options["metrics"], values)
         bad = flag["any"] | ~np.logical_and.reduce(
             [np.isfinite(v) for v in values.values()] or [np.ones_like(flag["any"])])
         for name, v in values.items():
@@ -270,7 +273,6 @@ class MetricsComp(om.ExplicitComponent):
             outputs[f"infeasible_{check}"] = flag[check].astype(float)
         outputs["infeasible"] = bad.astype(float)
         outputs["infeasible_count"] = float(bad.sum())
-
 
     def compute_partials(self, inputs, partials) -> None:
         responses = {k: np.array(inputs[f"response:{k}"], dtype=float)

@@ -50,7 +50,23 @@ SECTION = s.section(
     },
     "Benchmark matching (case study 4).",
     default=s.REQUIRED,
+    check=lambda sec, ctx, keypath: _check(sec, ctx, keypath),
 )
+
+
+def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
+    """The benchmark file loads and has the matched metrics; weights name them; Table 17."""
+    from mdo_handling.study import checks
+
+    bench = checks.loaded(ctx, lambda: load_benchmark(sec["benchmark"]))
+    if bench is not None:
+        checks.unique(ctx, (*keypath, "metrics"), sec["metrics"], "metric")
+        checks.known(ctx, (*keypath, "metrics"), sec["metrics"], list(bench["metrics"]),
+                     "metric", f" (the metrics of the benchmark file {sec['benchmark']})")
+        matched = sec["metrics"] or list(bench["metrics"])
+        checks.known(ctx, (*keypath, "weights"), {k: k for k in sec["weights"]}, matched,
+                     "metric", " (the matched metrics)")
+    checks.loaded(ctx, lambda: load_table17(sec["published"]))
 
 
 PUBLISHED_ORIGINAL = "Vehicle B"
@@ -66,7 +82,7 @@ CATEGORIES = ("in both", "only here", "only in the dissertation", "in neither")
 
 def load_benchmark(file: str | Path) -> dict[str, Any]:
     """Read a benchmark metrics file; unknown metric ids are an error naming them."""
-    from mdo_handling.api import metric_definitions
+    from mdo_handling.registry import metric_definitions
 
     data = load_document(Path(file), BENCHMARK_FILE)
     known = {m.id for m in metric_definitions(with_attributes_only=False)}
@@ -80,7 +96,7 @@ def load_benchmark(file: str | Path) -> dict[str, Any]:
 
 def objective_of(study) -> dict[str, Any]:
     """The benchmark-matching objective of a ``benchmark_match`` study."""
-    from mdo_handling.api import metric_definitions
+    from mdo_handling.registry import metric_definitions
 
     sec = study.section
     bench = load_benchmark(sec["benchmark"])

@@ -97,13 +97,22 @@ SECTION = s.section(
     },
     "Sobol' DOE over Table 25 with Spearman correlations and Sobol' indices (case study 6).",
     default=s.REQUIRED,
+    check=lambda sec, ctx, keypath: _check(sec, ctx, keypath),
 )
+
+
+def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
+    """The vehicle file loads; no variable twice."""
+    from mdo_handling.study import checks
+
+    checks.vehicle_file(ctx, sec["vehicle"])
+    checks.unique(ctx, (*keypath, "variables"), sec["variables"], "variable")
 
 
 def run(study, folder, progress) -> dict[str, Any]:
     """Sample, evaluate every metric, correlate and (optionally) compute Sobol' indices."""
-    from mdo_handling.api import metric_definitions
     from mdo_handling.population import bounds, evaluate_metrics
+    from mdo_handling.registry import metric_definitions
     from mdo_handling.sensitivity import (
         sobol_design,
         sobol_sensitivity,
