@@ -210,6 +210,121 @@ def lateral_force(
     return peak * np.sin(shape * np.arctan(stiff * phi)) + sv
 
 
+def lateral_force_partials(
+    alpha_deg: ArrayLike,
+    fz_n: ArrayLike,
+    gamma_deg: ArrayLike = 0.0,
+    coeffs: Mapping[str, float] = MF_REFERENCE,
+) -> dict[str, np.ndarray]:
+    """Return B.31's force and its exact partial derivatives at a slip, load and camber.
+
+    The tangent (local) characteristics of the tire at an operating point: Pacejka, "Tire
+    and Vehicle Dynamics" (3rd ed.), sec. 1.2-1.3, linearizes the tire about the steady
+    state with the slopes of the force characteristics there (the "cornering stiffness" of
+    the linearized motion is ``dFy/dalpha`` at the operating slip, not the origin's BCD).
+    Analytic chain rule of ``Fy = D sin(C atan(B phi)) + SV`` (module notes), complex-step
+    safe.
+
+    Returns
+    -------
+    dict
+        ``fy`` (N), ``d_alpha`` (N/deg), ``d_gamma`` (N/deg), ``d_fz`` (N/N).
+    """
+    c = coeffs
+    z = np.asarray(fz_n) * KN_PER_N
+    gamma = np.asarray(gamma_deg)
+    shape, peak, bcd, curv, sh, sv = _mf_terms(fz_n, gamma_deg, coeffs)
+    b = bcd / (shape * peak)
+    x = np.asarray(alpha_deg) + sh
+    bx = b * x
+    phi = (1.0 - curv) * x + curv / b * np.arctan(bx)
+    u = b * phi
+    g = shape * np.arctan(u)
+    common = peak * np.cos(g) * shape / (1.0 + u**2)
+    dfy_dphi = common * b
+    dfy_db = common * phi + dfy_dphi * curv * (x / (b * (1.0 + bx**2)) - np.arctan(bx) / b**2)
+    dphi_dx = (1.0 - curv) + curv / (1.0 + bx**2)
+    d_alpha = dfy_dphi * dphi_dx
+    a3, a4, a5 = _coeff(c, "a3"), _coeff(c, "a4"), _coeff(c, "a5")
+    sign = np.sign(np.real(gamma))
+    bcd0 = a3 * np.sin(2.0 * np.arctan(z / a4))
+    camber_factor = 1.0 - a5 * _cabs(gamma)
+    dsv_dgamma = (_coeff(c, "a112") * z + _coeff(c, "a111")) * z
+    d_gamma = d_alpha * _coeff(c, "a8") + dfy_db * (-a5 * sign * bcd0) / (shape * peak) + (
+        dsv_dgamma)
+    dd_dz = 2.0 * _coeff(c, "a1") * z + _coeff(c, "a2")
+    dbcd_dz = a3 * np.cos(2.0 * np.arctan(z / a4)) * 2.0 / (a4 * (1.0 + (z / a4) ** 2)) * (
+        camber_factor)
+    db_dz = (dbcd_dz * peak - bcd * dd_dz) / (shape * peak**2)
+    dphi_de = -x + np.arctan(bx) / b
+    dsv_dz = (2.0 * _coeff(c, "a112") * z + _coeff(c, "a111")) * gamma + _coeff(c, "a12")
+    d_z = (d_alpha * _coeff(c, "a9") + dfy_db * db_dz + dfy_dphi * dphi_de * _coeff(c, "a6")
+           + np.sin(g) * dd_dz + dsv_dz)
+    return {"fy": peak * np.sin(g) + sv, "d_alpha": d_alpha, "d_gamma": d_gamma,
+            "d_fz": d_z * KN_PER_N}
+
+
+MF_LONGITUDINAL_REFERENCE: dict[str, float] = {
+    "b1": -21.3,  # Dx load curvature (N/kN**2)
+    "b2": 1144.0,  # Dx linear (N/kN): longitudinal friction 1.144 at zero load
+}
+"""Peak factor ``Dx = (b1 Z + b2) Z`` of the longitudinal Magic Formula (Z in kN): the
+passenger-car braking-force set of Bakker, Nyborg & Pacejka (1987), SAE 870421, as
+tabulated in Wong, "Theory of Ground Vehicles", ch. 1 (the companion of the lateral set
+of :data:`MF_REFERENCE`). Only the peak enters the force-driven combined slip below."""
+
+
+def peak_longitudinal_force(
+    fz_n: ArrayLike, long_coeffs: Mapping[str, float] = MF_LONGITUDINAL_REFERENCE
+) -> np.ndarray:
+    """Return the longitudinal force limit ``Dx = (b1 Z + b2) Z`` of the tire, N."""
+    z = np.asarray(fz_n) * KN_PER_N
+    return (_coeff(long_coeffs, "b1") * z + _coeff(long_coeffs, "b2")) * z
+
+
+def combined_slip_factor(
+    fx_n: ArrayLike,
+    fz_n: ArrayLike,
+    n: ArrayLike = 2.0,
+    long_coeffs: Mapping[str, float] = MF_LONGITUDINAL_REFERENCE,
+) -> np.ndarray:
+    """Return ``phi = (1 - |Fx / Dx|**n)**(1/n)``, the lateral-force share left under Fx.
+
+    The friction-ellipse (``n = 2``) reduction of the lateral force by a prescribed
+    longitudinal force (Wong, "Theory of Ground Vehicles", sec. 1.4.4, the elliptic
+    approach ``(Fy/Fy0)**2 + (Fx/Dx)**2 = 1``; Pacejka, "Tire and Vehicle Dynamics",
+    sec. 1.2 and 4.3, the friction ellipse as the envelope of combined-slip forces), with
+    B.35's interaction exponent ``n`` (the same ``phi_xa`` as B.35, Pacejka [43] in the
+    dissertation). ``Dx`` is the longitudinal peak of :func:`peak_longitudinal_force`;
+    a longitudinal force at or beyond it leaves no lateral force (``phi = 0``).
+    """
+    ratio = _cabs(fx_n) / peak_longitudinal_force(fz_n, long_coeffs)
+    saturated = np.real(ratio) >= 1.0
+    safe = np.where(saturated, 0.5, ratio)
+    return np.where(saturated, 0.0 * ratio, (1.0 - safe**n) ** (1.0 / n))
+
+
+def combined_lateral_force(
+    alpha_deg: ArrayLike,
+    fz_n: ArrayLike,
+    fx_n: ArrayLike,
+    gamma_deg: ArrayLike = 0.0,
+    n: ArrayLike = 2.0,
+    coeffs: Mapping[str, float] = MF_REFERENCE,
+    long_coeffs: Mapping[str, float] = MF_LONGITUDINAL_REFERENCE,
+) -> np.ndarray:
+    """Return the lateral force (N) at slip ``alpha_deg`` under a longitudinal force ``fx_n``.
+
+    ``Fy = phi(Fx) Fy0(alpha, Fz, gamma)``: B.31's pure-slip force scaled by the
+    friction-ellipse share :func:`combined_slip_factor`, so that at the lateral peak
+    ``(Fy / Dy)**n + (Fx / Dx)**n = 1`` (the friction ellipse for ``n = 2``). This is the
+    force-driven form for scenarios that prescribe the drive or brake force rather than
+    the slip ratio (accelerating out of a turn, K16).
+    """
+    return combined_slip_factor(fx_n, fz_n, n, long_coeffs) * lateral_force(
+        alpha_deg, fz_n, gamma_deg, coeffs)
+
+
 def camber_stiffness(
     fz_n: ArrayLike, coeffs: Mapping[str, float] = MF_REFERENCE
 ) -> np.ndarray:

@@ -25,12 +25,16 @@ Equations (SI, ISO 8855, small angles)
   lift ``-2 Fz d sin(kpi) delta``, caster moment of the lateral load transfer
   ``dFz_f = (h_f a_y + K_phiF phi) / T`` with ``a_y ~ (F_f + F_r) / m``, trail and
   aligning moments.
+* Hand-wheel torque, B.30 as written (:func:`steering_torque`).
 * Tire lag, B.32-B.34: ``(RL / V) F' = F* - F`` with the axle's steady-state force
   ``F*_f = C_f (delta - e_f phi + A_f F_f - beta - a r / V) + Cg_f (k_gf phi - G_f F_f)``
   and ``F*_r = C_r (-e_r phi + (A_r - K_scr t_p) F_r - beta + b r / V)
   + Cg_r (k_gr phi - G_r F_r)``: roll steer ``e`` (B.17), lateral-force compliance steer
   ``A`` (B.18), rear aligning-torque compliance ``K_scr`` (B.19), roll camber ``k_g``
-  (B.16) and lateral-force camber compliance ``G`` (camber against the force).
+  (B.16) and lateral-force camber compliance ``G`` (camber against the force), plus
+  ``k_Fz dFz`` with the axle's load sensitivity ``k_Fz`` and the lateral load transfer
+  ``dFz = (h (F_f + F_r) / m + K_phi,axle phi) / T``. ``C``, ``Cg`` and ``k_Fz`` are the
+  tangents at each tire's operating point of the 0.4 g turn (:mod:`tire_axle`).
 
 A switched-off effect (:class:`~components.vehicle_metrics.parameters.ModelConfig`)
 turns its equation into an algebraic one (``E`` row zero), so frequency responses are
@@ -212,6 +216,16 @@ def descriptor(
               - p["aligning_torque_compliance_steer_rear"] * tp)
         - gr * p["lat_force_camber_compliance_rear"]) - 1.0
     B[:, iRr, 3] = 1.0
+    # Load sensitivity of the axle force under the lateral load transfer
+    # dFz = (h (F_f + F_r) / m + K_phi,axle phi) / T (tangent tire, tire_axle).
+    h_r = ms * p["sprung_cg_to_front_axle"] / L * p["roll_center_height_rear"] + (
+        p["unsprung_mass_rear"] * p["unsprung_cg_height_rear"])
+    kr = p["roll_stiffness_total"] - kf
+    for row, h, k_roll, name in ((iF, h_f, kf, "front"), (iRr, h_r, kr, "rear")):
+        sens = axle[f"load_sensitivity_{name}"]
+        A[:, row, iF] += sens * h / (m * T)
+        A[:, row, iRr] += sens * h / (m * T)
+        A[:, row, iPhi] += roll * sens * k_roll / T
 
     return Descriptor(
         E, A, B, config, V, ratio, sc, h_f, kf, m, T, p["steer_axis_inertia"],
@@ -248,9 +262,11 @@ def frequency_response(sys: Descriptor, omega: np.ndarray,
 def steering_torque(sys: Descriptor, Z: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Return the hand-wheel torque per unit steering-wheel angle, N*m/rad, ``(N, K)``.
 
-    ``T_sw = I_sw theta'' + C_sw theta' + (I_S delta'' + C_S delta' - M_K) / K_ST``: B.27
-    and B.28 added (the shaft torque ``K_S (alpha - delta)`` eliminated), referred to the
-    hand wheel through the ratio ``K_ST`` (B.30 without power assist).
+    B.30 as written: the shaft torque ``T_H = K_S (alpha - delta)``, ``alpha = theta /
+    K_ST``, which B.28 gives as ``I_S delta'' + C_S delta' - M_K``, referred to the hand
+    wheel through the ratio (``T_sw = T_H / K_ST``, no power assist). With
+    ``config.hand_wheel_dynamics`` the hand wheel's own inertia and damping are added
+    (B.27 under angle control: ``T_sw += I_sw theta'' + C_sw theta'``).
 
     Parameters
     ----------
@@ -267,9 +283,11 @@ def steering_torque(sys: Descriptor, Z: np.ndarray, s: np.ndarray) -> np.ndarray
            + sys.front_roll_stiffness[:, None] * phi) / sys.track[:, None]
     mk = sc["m_delta"][:, None] * delta + sc["m_dfz"][:, None] * dfz + sc["m_fy"][:, None] * F_f
     col = (sys.steer_axis_inertia[:, None] * s**2 + sys.steer_axis_damping[:, None] * s) * delta
-    hand = (sys.steering_wheel_inertia[:, None] * s**2
-            + sys.steering_wheel_damping[:, None] * s)
-    return hand + (col - mk) / sys.steering_ratio[:, None]
+    shaft = (col - mk) / sys.steering_ratio[:, None]
+    if not sys.config.hand_wheel_dynamics:
+        return shaft
+    return shaft + (sys.steering_wheel_inertia[:, None] * s**2
+                    + sys.steering_wheel_damping[:, None] * s)
 
 
 def lateral_acceleration(sys: Descriptor, Z: np.ndarray, s: np.ndarray) -> np.ndarray:

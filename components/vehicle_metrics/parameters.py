@@ -126,6 +126,13 @@ class ModelConfig:
         Tire aligning moments (pneumatic trail) in the yaw moment and steer-axis moment.
     load_transfer : bool
         Effective axle stiffness with lateral load transfer (False: static-load stiffness).
+    tangent_tire : bool
+        Each tire linearized at its operating slip, load and camber (tangent of B.31, with
+        the load sensitivity under lateral load transfer); False: the linear tire, B.31's
+        BCD at zero slip (:mod:`~components.vehicle_metrics.tire_axle`).
+    hand_wheel_dynamics : bool
+        Add the hand wheel's inertia and damping (B.27 under angle control) to B.30's
+        shaft torque ``K_S (alpha - delta)``; False (default): B.30 as written.
     """
 
     steering_compliance: bool = True
@@ -134,11 +141,13 @@ class ModelConfig:
     compliance: bool = True
     aligning_moments: bool = True
     load_transfer: bool = True
+    tangent_tire: bool = True
+    hand_wheel_dynamics: bool = False
 
     @classmethod
     def bicycle(cls) -> ModelConfig:
-        """Return the linear 2-DOF single-track configuration."""
-        return cls(False, False, False, False, False, False)
+        """Return the linear 2-DOF single-track configuration (linear tire)."""
+        return cls(False, False, False, False, False, False, False, False)
 
 
 FULL_MODEL = ModelConfig()

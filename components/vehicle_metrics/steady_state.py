@@ -6,13 +6,21 @@ check that the transient model's zero-frequency gains equal these).
 Understeer gradient at the road wheel, ``theta_sw / K_eff = L / R + K_us a_y``
 -----------------------------------------------------------------------------
 ``K_us`` is the sum of the contributions below (rad/(m/s**2) here, deg/G in the metric),
-with per-wheel lateral-force shares ``W_F = m b / 2L`` and ``W_R = m a / 2L`` per unit
-lateral acceleration, axle forces ``F_f = m (b + t_p) a_y / L`` and
+every stiffness the tangent at each tire's operating point of the 0.4 g turn
+(:mod:`tire_axle`: the gradients are local slopes, Pacejka "Tire and Vehicle Dynamics"
+sec. 1.3, ISO 4138), with per-wheel lateral-force shares ``W_F = m b / 2L`` and
+``W_R = m a / 2L`` per unit lateral acceleration, axle forces ``F_f = m (b + t_p) a_y / L`` and
 ``F_r = m (a - t_p) a_y / L`` (yaw balance with the aligning moments):
 
 * ``tires`` (B.14): ``W_F / C_f0 - W_R / C_r0`` with static-load tire stiffnesses.
-* ``load_transfer`` (B.15, exact form, see :mod:`tire_axle`):
-  ``W_F (1/C_f,eff - 1/C_f0) - W_R (1/C_r,eff - 1/C_r0)``.
+* ``load_transfer`` (B.15, exact form): ``W_F (2/C_f,z - 1/C_f0) - W_R (2/C_r,z - 1/C_r0)``
+  with ``C_z = BCD(Fz_in) + BCD(Fz_out)``, the zero-slip axle stiffness at the loads.
+* ``tire_nonlinearity``: ``2 W_F (1/C_F - 1/C_f,z) - 2 W_R (1/C_R - 1/C_r,z)``, the
+  tangent axle stiffness ``C`` at the operating slip and camber (:mod:`tire_axle`) against
+  the zero-slip one.
+* ``load_sensitivity``: ``-(k_F dFz_F / C_F - k_R dFz_R / C_R)`` with the axle load
+  sensitivity ``k = dFy_out/dFz - dFy_in/dFz`` at the operating slip and the lateral load
+  transfer per ``a_y`` (B.8-B.11): the tangent form of B.15's load-transfer effect.
 * ``pneumatic_trail`` (B.20): ``(m t_p / L) (1/C_F + 1/C_R)`` (axle stiffnesses).
 * ``roll_steer`` (B.17): ``(e_F - e_R) K_phi``, ``K_phi`` the roll gain.
 * ``roll_camber`` (B.16): ``-(Cg_F k_gF / C_F - Cg_R k_gR / C_R) K_phi``.
@@ -40,9 +48,11 @@ import numpy as np
 from components.vehicle_metrics.linear_model import steer_moment_coefficients
 from components.vehicle_metrics.loads import load_transfer_per_accel, roll_axis_arm, roll_gain
 from components.vehicle_metrics.parameters import FULL_MODEL, ModelConfig
+from components.vehicle_metrics.tire_axle import axle_characteristics, operating_point
 
 UNDERSTEER_TERMS = (
-    "tires", "load_transfer", "pneumatic_trail", "roll_steer", "roll_camber",
+    "tires", "load_transfer", "tire_nonlinearity", "load_sensitivity", "pneumatic_trail",
+    "roll_steer", "roll_camber",
     "lat_force_compliance_steer", "lat_force_camber_compliance",
     "aligning_torque_compliance", "caster_load_transfer",
 )
@@ -76,12 +86,18 @@ def steady_state_gains(
     wf, wr = m * b / (2.0 * L), m * a / (2.0 * L)
     ff, fr = m * (b + tp) / L, m * (a - tp) / L
     kphi = roll_gain(p) if config.roll else zero
-    c0f = axle["c_front_static"] if config.load_transfer else 0.5 * cf
-    c0r = axle["c_rear_static"] if config.load_transfer else 0.5 * cr
+    c0f, c0r = axle["c_front_static"], axle["c_rear_static"]
+    zf, zr = axle["c_front_zero_slip"], axle["c_rear_zero_slip"]
+    dfz = front_load_transfer(p, config)
+    dfz_r = rear_load_transfer(p, config)
+    sens_f = axle["load_sensitivity_front"] * dfz / cf
+    sens_r = axle["load_sensitivity_rear"] * dfz_r / cr
 
     terms = {
         "tires": wf / c0f - wr / c0r,
-        "load_transfer": wf * (2.0 / cf - 1.0 / c0f) - wr * (2.0 / cr - 1.0 / c0r),
+        "load_transfer": wf * (2.0 / zf - 1.0 / c0f) - wr * (2.0 / zr - 1.0 / c0r),
+        "tire_nonlinearity": 2.0 * wf * (1.0 / cf - 1.0 / zf) - 2.0 * wr * (1.0 / cr - 1.0 / zr),
+        "load_sensitivity": -sens_f + sens_r,
         "pneumatic_trail": m * tp / L * (1.0 / cf + 1.0 / cr),
         "roll_steer": (p["roll_steer_front"] - p["roll_steer_rear"]) * kphi,
         "roll_camber": -(gf * p["roll_camber_front"] / cf
@@ -95,7 +111,6 @@ def steady_state_gains(
     rear_atc = -comp * p["aligning_torque_compliance_steer_rear"] * tp * fr
     ratio = p["steering_ratio"]
     sc = steer_moment_coefficients(p, config)
-    dfz = front_load_transfer(p, config)
     if config.steering_compliance:
         ks = 1.0 / p["aligning_torque_compliance_steer_front"]
         k_total = ks - sc["m_delta"]
@@ -117,7 +132,7 @@ def steady_state_gains(
                                                  - p["aligning_torque_compliance_steer_rear"] * tp)
                              + comp * gr * p["lat_force_camber_compliance_rear"] / cr)
     rear_roll_terms = (p["roll_steer_rear"] - gr * p["roll_camber_rear"] / cr) * kphi
-    sideslip = b / V**2 - rear_force_terms - rear_roll_terms
+    sideslip = b / V**2 - rear_force_terms - rear_roll_terms + sens_r
 
     moment_per_ay = sc["m_dfz"] * dfz + sc["m_fy"] * ff
     if config.steering_compliance:
@@ -144,3 +159,52 @@ def front_load_transfer(p: Mapping[str, np.ndarray], config: ModelConfig) -> np.
     L = p["wheelbase"]
     return (p["sprung_mass"] * p["sprung_cg_to_rear_axle"] / L * p["roll_center_height_front"]
             + p["unsprung_mass_front"] * p["unsprung_cg_height_front"]) / p["track_width"]
+
+
+def rear_load_transfer(p: Mapping[str, np.ndarray], config: ModelConfig) -> np.ndarray:
+    """Return the rear lateral load transfer per lateral acceleration, N/(m/s**2)."""
+    if config.roll:
+        return load_transfer_per_accel(p)[1]
+    L = p["wheelbase"]
+    return (p["sprung_mass"] * p["sprung_cg_to_front_axle"] / L * p["roll_center_height_rear"]
+            + p["unsprung_mass_rear"] * p["unsprung_cg_height_rear"]) / p["track_width"]
+
+
+LINEAR_STEER_TERMS = ("roll_steer", "lat_force_compliance_steer", "aligning_torque_compliance",
+                      "caster_load_transfer")
+"""The budget terms that are linear in the lateral acceleration (kinematic and compliance
+steer); the tire terms follow B.31 at each operating point."""
+
+
+def steady_turn(
+    p: Mapping[str, np.ndarray], lateral_accel: np.ndarray, speed: np.ndarray,
+    config: ModelConfig = FULL_MODEL,
+) -> dict[str, np.ndarray]:
+    """Return the nonlinear quasi-static turn at ``lateral_accel`` and ``speed`` (rad).
+
+    ``steer = theta_sw / K_eff = L a_y / V**2 + alpha_f - alpha_r + K_lin a_y`` and
+    ``sideslip = b a_y / V**2 + delta_r - alpha_r``: each axle's slip angle from B.31 at its
+    own loads and camber (:func:`~components.vehicle_metrics.tire_axle.operating_point`,
+    with any drive force and longitudinal load transfer of ``p``), the kinematic and
+    compliance steer (``K_lin``: :data:`LINEAR_STEER_TERMS`; rear steer
+    ``delta_r = -e_R phi + (A_R - K_SCR t_p) F_r``) linear as in the budget. Its slope in
+    ``a_y`` is the tangent budget of :func:`steady_state_gains` (tested).
+    """
+    axle = axle_characteristics(p, config)
+    gains = steady_state_gains(p, axle, config)
+    op = operating_point(p, config, lateral_accel)
+    k_lin = sum(gains[f"understeer_{t}"] for t in LINEAR_STEER_TERMS)
+    rad = np.pi / 180.0
+    alpha_f, alpha_r = op["front"]["alpha"] * rad, op["rear"]["alpha"] * rad
+    L, b = p["wheelbase"], p["cg_to_rear_axle"]
+    comp = 1.0 if config.compliance else 0.0
+    tp = p["pneumatic_trail"] if config.aligning_moments else 0.0 * L
+    phi = gains["roll_gain"] * lateral_accel
+    delta_r = -p["roll_steer_rear"] * phi + comp * (
+        p["lat_force_compliance_steer_rear"]
+        - p["aligning_torque_compliance_steer_rear"] * tp) * op["rear"]["force"]
+    return {
+        "steer": L * lateral_accel / speed**2 + alpha_f - alpha_r + k_lin * lateral_accel,
+        "sideslip": b * lateral_accel / speed**2 + delta_r - alpha_r,
+        "yaw_rate": lateral_accel / speed,
+    }

@@ -1,14 +1,31 @@
-"""Effective axle cornering characteristics from the tire model (B.31, B.15).
+"""Effective axle characteristics: each tire linearized at its own operating point (B.31).
 
-The tire functions are issue 3's (:mod:`components.tire`): the cornering stiffness
-``BCD = a3 sin(2 atan(Fz / a4))`` (N/deg per tire, Fz in kN inside) and the camber
-stiffness of the reference Magic Formula set. An axle's effective cornering stiffness is
-the sum of its two tires' stiffnesses at their inside/outside loads of the steady
-operating point (B.8-B.11). This is the exact form of B.15's load-transfer term: with
-``C(F0 +- dF) = C(F0) +- C' dF - C2 dF**2`` the axle keeps ``2 C(F0) - 2 C2 dF**2``
-(Gillespie, "Fundamentals of Vehicle Dynamics", sec. 6, "lateral load transfer"), and
-``W/C_eff - W/C(F0) ~ (W/C)(C2 dF**2 / C)``, B.15. Pacejka ("Tire and Vehicle
-Dynamics", sec. 1.3) calls these the effective axle characteristics.
+The operating point is the steady turn at ``p["lateral_accel"]`` (0.4 g): every tire
+carries its wheel load of B.8-B.11, the camber ``gamma = k_g phi - G F_axle`` of its
+suspension (roll camber B.16 at the roll angle B.23, camber compliance under the axle
+force), and the slip angle ``alpha`` at which the axle's two tires (same slip, same
+camber) give the axle force of the yaw and lateral balance,
+``F_f = m (b + t_p) a_y / L``, ``F_r = m (a - t_p) a_y / L``; ``alpha`` solves
+``Fy(alpha, Fz_in, gamma) + Fy(alpha, Fz_out, gamma) = F`` by Newton's method with B.31's
+exact slope.
+
+Tangent linearization (``ModelConfig.tangent_tire``). The linear model and every
+steady-state gain are the derivatives at this operating point: the axle cornering
+stiffness is ``sum dFy/dalpha`` at the operating slip, load and camber, the camber
+stiffness ``sum dFy/dgamma`` there, and the load sensitivity ``dFy/dFz`` of the outer
+minus the inner tire multiplies the lateral load transfer. Pacejka, "Tire and Vehicle
+Dynamics" (3rd ed.), sec. 1.3: the understeer gradient of the nonlinear vehicle is the
+slope of the handling curve at the operating point, and the motion about a steady turn is
+governed by the slopes of the effective axle characteristics there; ISO 4138 defines the
+steady-state "gradients" likewise as local slopes at the given lateral acceleration. So
+the steady-state gains (K1-K4, K9, K10) are the tangent gains and equal the linear
+model's zero-frequency gains, and the frequency-domain metrics (K5-K7, K11, K15) are
+those of the same linearization.
+
+With ``tangent_tire`` off the tire is linear in slip: B.31's slope at zero slip and
+camber, ``BCD(Fz)`` at each load (the secant reading of B.15; Gillespie, "Fundamentals of
+Vehicle Dynamics", sec. 6), no load-sensitivity term. With ``load_transfer`` off every
+tire has its static load (the bicycle limit). Stiffnesses here are N/rad per axle.
 """
 
 from __future__ import annotations
@@ -20,65 +37,149 @@ import numpy as np
 from components.tire import (
     MF_REFERENCE,
     camber_stiffness,
-    combined_slip_cornering_stiffness,
+    combined_slip_factor,
     cornering_stiffness,
+    lateral_force_partials,
 )
-from components.vehicle_metrics.loads import cornering_wheel_loads, static_wheel_loads
+from components.vehicle_metrics.loads import (
+    cornering_wheel_loads,
+    roll_gain,
+    static_wheel_loads,
+)
 from components.vehicle_metrics.parameters import FULL_MODEL, ModelConfig
 
 PER_DEG = 180.0 / np.pi
 """Converts N/deg to N/rad."""
 
+NEWTON_ITERATIONS = 8
+"""Newton steps of the slip-angle solve (quadratic convergence from the linear guess)."""
+
+
+def tire_coefficients(p: Mapping[str, np.ndarray], column: bool = False) -> dict:
+    """Return the Magic Formula set of the population: the reference with its a3, a4."""
+    a3, a4 = p["tire_a3"], p["tire_a4"]
+    if column:
+        a3, a4 = np.asarray(a3)[:, None], np.asarray(a4)[:, None]
+    return {**MF_REFERENCE, "a3": a3, "a4": a4}
+
 
 def tire_cornering_stiffness(p: Mapping[str, np.ndarray], fz: np.ndarray) -> np.ndarray:
-    """Return one tire's cornering stiffness at load ``fz`` (N), N/rad."""
+    """Return one tire's zero-slip cornering stiffness BCD at load ``fz`` (N), N/rad."""
     return cornering_stiffness(fz, p["tire_a3"], p["tire_a4"]) * PER_DEG
 
 
 def tire_camber_stiffness(p: Mapping[str, np.ndarray], fz: np.ndarray) -> np.ndarray:
-    """Return one tire's camber stiffness at load ``fz`` (N), N/rad."""
-    coeffs = {**MF_REFERENCE, "a3": p["tire_a3"], "a4": p["tire_a4"]}
-    return camber_stiffness(fz, coeffs) * PER_DEG
+    """Return one tire's camber stiffness at zero slip and camber, load ``fz`` (N), N/rad."""
+    return camber_stiffness(fz, tire_coefficients(p)) * PER_DEG
 
 
-def _driven(p: Mapping[str, np.ndarray], fz: np.ndarray, axle: str) -> np.ndarray:
-    """Return a tire's cornering stiffness (N/rad) under the optional drive force (B.35).
+def axle_slip_angle(
+    force: np.ndarray, loads: tuple[np.ndarray, np.ndarray], gamma_deg: np.ndarray,
+    coeffs: Mapping[str, np.ndarray], share: tuple = (1.0, 1.0),
+) -> np.ndarray:
+    """Return the slip angle (deg) at which an axle's two tires give ``force`` (N).
 
-    ``p["drive_force_<axle>"]`` (N per tire) reduces the stiffness through issue 3's
-    combined-slip relation with friction ``friction_coefficient`` and exponent
-    ``combined_slip_exponent``.
+    ``share`` holds each tire's combined-slip factor (:func:`components.tire.
+    combined_slip_factor`, 1 without a longitudinal force). Newton's method from the
+    linear guess; complex-step safe (a fixed number of steps).
     """
-    c = tire_cornering_stiffness(p, fz)
-    fx = p.get(f"drive_force_{axle}")
-    if fx is None:
-        return c
-    return combined_slip_cornering_stiffness(
-        c, p["friction_coefficient"], fz, fx, p["combined_slip_exponent"], "N/rad")
+    bcd = sum(s * cornering_stiffness(fz, coeffs["a3"], coeffs["a4"])
+              for s, fz in zip(share, loads))
+    alpha = force / bcd - coeffs["a8"] * gamma_deg
+    for _ in range(NEWTON_ITERATIONS):
+        parts = [lateral_force_partials(alpha, fz, gamma_deg, coeffs) for fz in loads]
+        total = sum(s * d["fy"] for s, d in zip(share, parts))
+        slope = sum(s * d["d_alpha"] for s, d in zip(share, parts))
+        alpha = alpha - (total - force) / slope
+    return alpha
+
+
+def axle_forces(p: Mapping[str, np.ndarray], lateral_accel: np.ndarray,
+                config: ModelConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Return the steady front and rear axle lateral forces (N) at ``lateral_accel``."""
+    m, L = p["mass_total"], p["wheelbase"]
+    tp = p["pneumatic_trail"] if config.aligning_moments else 0.0 * m
+    return (m * (p["cg_to_rear_axle"] + tp) / L * lateral_accel,
+            m * (p["cg_to_front_axle"] - tp) / L * lateral_accel)
+
+
+def operating_point(
+    p: Mapping[str, np.ndarray], config: ModelConfig = FULL_MODEL,
+    lateral_accel: np.ndarray | None = None,
+) -> dict[str, dict[str, np.ndarray]]:
+    """Return each axle's tire operating point of the steady turn.
+
+    Keys ``front``, ``rear``, each with ``fz_in``, ``fz_out`` (N), ``gamma`` (deg, both
+    tires), ``force`` (axle lateral force, N) and ``alpha`` (deg, the slip angle solving
+    B.31 for the force; with ``tangent_tire`` off the linear tire's ``F / sum BCD``).
+    ``p["longitudinal_load_transfer"]`` and ``p["drive_force_<axle>"]`` (N per tire), if
+    present, shift the loads and reduce the force through the combined slip.
+    """
+    ay = p["lateral_accel"] if lateral_accel is None else lateral_accel
+    if config.load_transfer:
+        w = cornering_wheel_loads(p, ay)
+        loads = {"front": (w["inner_front"], w["outer_front"]),
+                 "rear": (w["inner_rear"], w["outer_rear"])}
+    else:
+        sf, sr = static_wheel_loads(p)
+        loads = {"front": (sf, sf), "rear": (sr, sr)}
+    phi = roll_gain(p) * ay if config.roll else 0.0 * ay
+    comp = 1.0 if config.compliance else 0.0
+    forces = dict(zip(("front", "rear"), axle_forces(p, ay, config)))
+    coeffs = tire_coefficients(p)
+    out = {}
+    for axle in ("front", "rear"):
+        gamma_rad = phi * p[f"roll_camber_{axle}"] - comp * forces[axle] * p[
+            f"lat_force_camber_compliance_{axle}"]
+        gamma = gamma_rad * PER_DEG if config.roll or config.compliance else 0.0 * ay
+        fx = p.get(f"drive_force_{axle}")
+        share = (1.0, 1.0) if fx is None else tuple(
+            combined_slip_factor(fx, fz, p["combined_slip_exponent"]) for fz in loads[axle])
+        if config.tangent_tire:
+            alpha = axle_slip_angle(forces[axle], loads[axle], gamma, coeffs, share)
+        else:
+            bcd = sum(s * cornering_stiffness(fz, coeffs["a3"], coeffs["a4"])
+                      for s, fz in zip(share, loads[axle]))
+            alpha = forces[axle] / bcd - coeffs["a8"] * gamma
+        out[axle] = {"fz_in": loads[axle][0], "fz_out": loads[axle][1], "gamma": gamma,
+                     "force": forces[axle], "alpha": alpha}
+    return out
 
 
 def axle_characteristics(
     p: Mapping[str, np.ndarray], config: ModelConfig = FULL_MODEL
 ) -> dict[str, np.ndarray]:
-    """Return the axles' cornering and camber stiffness, N/rad per axle, and per-tire ones.
+    """Return the axles' linearized characteristics at the operating point, N/rad per axle.
 
-    Keys: ``c_front``, ``c_rear`` (effective axle cornering stiffness at the operating
-    point ``p["lateral_accel"]``), ``c_front_static``, ``c_rear_static`` (one tire at the
-    static load), ``camber_front``, ``camber_rear`` (axle camber stiffness).
+    Keys: ``c_front``, ``c_rear`` (axle cornering stiffness), ``camber_front``,
+    ``camber_rear`` (axle camber stiffness), ``load_sensitivity_front``/``_rear``
+    (``dFy_out/dFz - dFy_in/dFz``, N of axle force per N of lateral load transfer),
+    ``c_front_zero_slip``/``c_rear_zero_slip`` (``BCD(Fz_in) + BCD(Fz_out)``, the B.15
+    stiffness), ``c_front_static``/``c_rear_static`` (one tire's BCD at the static load),
+    ``fz_min`` (the lower inner wheel load), and ``op`` (:func:`operating_point`).
     """
     sf, sr = static_wheel_loads(p)
-    out = {
+    op = operating_point(p, config)
+    coeffs = tire_coefficients(p)
+    out: dict = {
         "c_front_static": tire_cornering_stiffness(p, sf),
         "c_rear_static": tire_cornering_stiffness(p, sr),
+        "op": op,
     }
-    if config.load_transfer:
-        w = cornering_wheel_loads(p, p["lateral_accel"])
-        fi, fo, ri, ro = w["inner_front"], w["outer_front"], w["inner_rear"], w["outer_rear"]
-    else:
-        fi = fo = sf
-        ri = ro = sr
-    out["c_front"] = _driven(p, fi, "front") + _driven(p, fo, "front")
-    out["c_rear"] = _driven(p, ri, "rear") + _driven(p, ro, "rear")
-    out["camber_front"] = tire_camber_stiffness(p, fi) + tire_camber_stiffness(p, fo)
-    out["camber_rear"] = tire_camber_stiffness(p, ri) + tire_camber_stiffness(p, ro)
-    out["fz_min"] = np.minimum(fi, ri)
+    for axle, pt in op.items():
+        loads = (pt["fz_in"], pt["fz_out"])
+        zero_slip = sum(tire_cornering_stiffness(p, fz) for fz in loads)
+        out[f"c_{axle}_zero_slip"] = zero_slip
+        if config.tangent_tire:
+            inner, outer = (lateral_force_partials(pt["alpha"], fz, pt["gamma"], coeffs)
+                            for fz in loads)
+            out[f"c_{axle}"] = (inner["d_alpha"] + outer["d_alpha"]) * PER_DEG
+            out[f"camber_{axle}"] = (inner["d_gamma"] + outer["d_gamma"]) * PER_DEG
+            sens = outer["d_fz"] - inner["d_fz"]
+            out[f"load_sensitivity_{axle}"] = sens if config.load_transfer else 0.0 * sens
+        else:
+            out[f"c_{axle}"] = zero_slip
+            out[f"camber_{axle}"] = sum(tire_camber_stiffness(p, fz) for fz in loads)
+            out[f"load_sensitivity_{axle}"] = 0.0 * zero_slip
+    out["fz_min"] = np.minimum(op["front"]["fz_in"], op["rear"]["fz_in"])
     return out
