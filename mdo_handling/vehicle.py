@@ -78,6 +78,8 @@ _SCENARIO_FIELDS: dict[str, tuple[str | None, str, Any, float | None, float | No
                       1.0),
     "accel_out_of_turn": ("G", "Longitudinal acceleration out of the turn (K16).", 0.2,
                           _POSITIVE, 1.0),
+    "accel_evaluation_time": ("s", "Time after the drive onset at which K16 is taken.", 1.0,
+                              _POSITIVE, None),
     "bump_height": ("mm", "Single-bump height (K17).", 20.0, 0.0, None),
     "bump_length": ("mm", "Single-bump length (K17).", 300.0, _POSITIVE, None),
     "step_ramp_time": ("s", "Steering ramp of the step steer (ISO 7401).", 0.15, _POSITIVE,

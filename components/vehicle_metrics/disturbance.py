@@ -37,12 +37,12 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from components.tire import lateral_force
 from components.vehicle_metrics.linear_model import IX, Descriptor, reduce, steady_state
-from components.vehicle_metrics.loads import cornering_wheel_loads
 from components.vehicle_metrics.parameters import FULL_MODEL, ModelConfig
-from components.vehicle_metrics.steady_state import steady_state_gains
+from components.vehicle_metrics.steady_state import steady_state_gains, steady_turn
 from components.vehicle_metrics.time_response import simulate_linear, simulate_variables
-from components.vehicle_metrics.tire_axle import axle_characteristics, tire_cornering_stiffness
+from components.vehicle_metrics.tire_axle import axle_characteristics, tire_coefficients
 
 NHTSA_THRESHOLDS = (1.04, 1.13, 1.25, 1.45)
 """Lower SSF limits of 2, 3, 4 and 5 stars (Table 26)."""
@@ -53,28 +53,91 @@ def yaw_moment_sensitivity(sys: Descriptor) -> np.ndarray:
     return np.degrees(np.real(steady_state(sys)[:, IX["r"], 1])) * 1000.0
 
 
-def yaw_rate_increment_accel(
-    p: Mapping[str, np.ndarray], config: ModelConfig = FULL_MODEL
-) -> np.ndarray:
-    """Return the yaw-rate change (%) when accelerating out of the steady turn."""
-    before = steady_state_gains(p, axle_characteristics(p, config), config)["yaw_rate_gain"]
+def accel_out_of_turn_state(p: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Return the scenario of K16 at its evaluation time: speed, drive force, load shift.
+
+    Steady turn at ``lateral_accel`` and ``speed`` with the steering wheel held; at
+    ``t = 0`` the driven axle starts to transmit ``m a_x`` (``a_x`` = ``accel_out_of_turn``,
+    equal torque to both driven wheels: ``m a_x / 2`` per tire, aerodynamic drag and
+    rolling resistance neglected), so the speed rises as ``V(t) = V0 + a_x t``; the state
+    is taken at ``t_n`` = ``accel_evaluation_time`` (ISO 7975 and ISO 9816 take their
+    characteristic values 1 s after the initiation). The longitudinal load transfer is
+    ``m a_x h / L`` (per wheel half of it), front to rear.
+    """
     m, L = p["mass_total"], p["wheelbase"]
     ax = p["accel_out_of_turn"]
     drive = m * ax / 2.0
     rear = p["drive_rear"]
-    q = dict(p)
-    q["longitudinal_load_transfer"] = m * ax * p["cg_height"] / (2.0 * L)
-    q["drive_force_rear"] = rear * drive
-    q["drive_force_front"] = (1.0 - rear) * drive
-    after = steady_state_gains(q, axle_characteristics(q, config), config)["yaw_rate_gain"]
-    return 100.0 * (after / before - 1.0)
+    return {
+        "speed": p["speed"] + ax * p["accel_evaluation_time"],
+        "longitudinal_load_transfer": m * ax * p["cg_height"] / (2.0 * L),
+        "drive_force_rear": rear * drive,
+        "drive_force_front": (1.0 - rear) * drive,
+    }
 
 
-def _wheel_hop_loads(p: Mapping[str, np.ndarray], t: np.ndarray) -> dict[str, np.ndarray]:
-    """Return the tire load change (N) of a front and a rear wheel over the bump, ``(N, K)``.
+SOLVE_ITERATIONS = 12
+"""Chord-method steps of the K16 lateral-acceleration solve (converges at a rate of about
+``|1 - slope_true / slope_used|`` per step, below 0.1 at the reference)."""
 
-    Front and rear wheel-hop models are simulated as one batch of ``2N``; the front wheel
-    reaches the bump at ``t = 0``, the rear ``L / V`` later.
+
+def yaw_rate_increment_accel(
+    p: Mapping[str, np.ndarray], config: ModelConfig = FULL_MODEL
+) -> np.ndarray:
+    """Return the yaw-rate change (%) accelerating out of the steady turn (K16).
+
+    Quasi-static sequence (:func:`accel_out_of_turn_state`): the yaw rate at ``t_n`` is
+    the steady turn (:func:`~components.vehicle_metrics.steady_state.steady_turn`: B.31 at
+    every tire's load and camber, the driven tires' lateral force reduced by the combined
+    slip of :func:`components.tire.combined_lateral_force`) at the speed ``V(t_n)`` with the
+    same steering-wheel angle as before. ``a_y`` is solved from
+    ``steer(a_y, V_n, drive) = steer(a_y0, V0)``; metric ``100 (r_n / r_0 - 1)``,
+    ``r = a_y / V`` (Bergman's understeer-angle increment, Eq. A.3, as a yaw-rate change).
+    For a linear bicycle this is ``(V_n/V0) (1 + K V0**2/L) / (1 + K V_n**2/L) - 1``.
+    """
+    V0, ay0 = p["speed"], p["lateral_accel"]
+    target = steady_turn(p, ay0, V0, config)["steer"]
+    state = accel_out_of_turn_state(p)
+    q = {**p, **{k: v for k, v in state.items() if k != "speed"}}
+    Vn = state["speed"]
+    after = steady_state_gains(q, axle_characteristics(q, config), config)
+    slope = p["wheelbase"] / Vn**2 + after["understeer_gradient"]
+    ay = ay0 + 0.0 * Vn
+    for _ in range(SOLVE_ITERATIONS):
+        ay = ay - (steady_turn(q, ay, Vn, config, after)["steer"] - target) / slope
+    return 100.0 * ((ay / Vn) / (ay0 / V0) - 1.0)
+
+
+def single_bump_profile(p: Mapping[str, np.ndarray], t: np.ndarray) -> dict[str, np.ndarray]:
+    """Return the road height (m) under the front and rear wheels over time, ``(N, K)``.
+
+    The scenario of K17 (Appendix A, "Road Adaptability"): a single strip across the lane
+    (Bergman's single-bump test, Fig. 56) that both wheels of an axle cross at once, the
+    front axle at ``t = 0`` and the rear ``L / V`` later, at constant speed with steering
+    and throttle held. Cross-section: a half sine of ``bump_height`` over ``bump_length``
+    (Fig. 56 is a trapezoidal strip whose dimensions the text does not give).
+    """
+    V = np.real(p["speed"])[:, None]
+    length = np.real(p["bump_length"])[:, None]
+    height = np.real(p["bump_height"])[:, None]
+    out = {}
+    for axle, delay in (("front", 0.0 * V), ("rear", np.real(p["wheelbase"])[:, None] / V)):
+        x = V * (t[None, :] - delay)
+        out[axle] = np.where((x >= 0.0) & (x <= length), height * np.sin(np.pi * x / length),
+                             0.0)
+    return out
+
+
+def wheel_hop_loads(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray],
+                    dt: float) -> dict[str, np.ndarray]:
+    """Return the tire load change (N) of a front and a rear wheel, ``(N, K)``.
+
+    One-mass wheel-hop model per wheel (Gillespie, "Fundamentals of Vehicle Dynamics",
+    ch. 5; body fixed): ``m_u z'' + c z' + (k_w + k_t) z = k_t w`` with the unsprung mass
+    of one wheel, the wheel rate and damper at the wheel and the tire's radial stiffness;
+    load change ``k_t (w - z)``. Front and rear are simulated as one batch of ``2N``
+    (:func:`~components.vehicle_metrics.time_response.simulate_linear`, exact for the
+    sampled road).
     """
     def both(key: str) -> np.ndarray:
         return np.real(np.concatenate([p[f"{key}_front"], p[f"{key}_rear"]]))
@@ -89,59 +152,71 @@ def _wheel_hop_loads(p: Mapping[str, np.ndarray], t: np.ndarray) -> dict[str, np
     A[:, 1, 1] = -cw / mu
     B = np.zeros((n, 2, 1))
     B[:, 1, 0] = kt / mu
-    V = np.real(p["speed"])
-    delay = np.concatenate([0.0 * V, np.real(p["wheelbase"]) / V])
-    x_road = np.concatenate([V, V])[:, None] * (t[None, :] - delay[:, None])
-    length = np.real(np.concatenate([p["bump_length"]] * 2))[:, None]
-    height = np.real(np.concatenate([p["bump_height"]] * 2))[:, None]
-    road = np.where((x_road >= 0.0) & (x_road <= length),
-                    height * np.sin(np.pi * x_road / length), 0.0)
     C = np.zeros((n, 1, 2))
     C[:, 0, 0] = 1.0
-    z = simulate_linear(A, B, road[:, :, None], t[1] - t[0], C)[:, :, 0]
-    load = kt[:, None] * (road - z)
+    w = np.concatenate([road["front"], road["rear"]])
+    z = simulate_linear(A, B, w[:, :, None], dt, C)[:, :, 0]
+    load = kt[:, None] * (w - z)
     half = n // 2
     return {"front": load[:half], "rear": load[half:]}
 
 
+def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping[str, np.ndarray]
+                      ) -> np.ndarray:
+    """Return the axle-force disturbances ``u`` (N, K, 4) of the wheel-load changes.
+
+    Each tire's steady force at its operating slip angle and camber (``axle["op"]``)
+    follows its load through B.31: ``dF = sum_tires Fy(alpha, Fz0 + dFz) - Fy(alpha, Fz0)``
+    (static loss of cornering power, Appendix A; a wheel that leaves the ground has
+    ``Fz`` = 1 N). The linear model's tire-lag equations (B.32-B.34) take it as the
+    additive input of the axle's steady-state force (columns 2 and 3).
+    """
+    coeffs = {k: np.real(v)[:, None] if np.ndim(v) else v
+              for k, v in tire_coefficients(p).items()}
+    first = next(iter(loads.values()))
+    u = np.zeros((*first.shape, 4))
+    for col, name in ((2, "front"), (3, "rear")):
+        op = axle["op"][name]
+        alpha, gamma = (np.real(op[k])[:, None] for k in ("alpha", "gamma"))
+        for side in ("fz_in", "fz_out"):
+            fz0 = np.real(op[side])[:, None]
+            fz = np.maximum(fz0 + loads[name], 1.0)
+            u[:, :, col] += (lateral_force(alpha, fz, gamma, coeffs)
+                             - lateral_force(alpha, fz0, gamma, coeffs))
+    return u
+
+
+def rough_road_cornering_index(yaw_rate_change: np.ndarray, r0: np.ndarray) -> np.ndarray:
+    """Return Bergman's index (Eq. A.2) in %, signed by the larger excursion.
+
+    ``RRC = (r_max - r_min) / r0`` over the passage (``r`` the yaw rate, ``r0`` its
+    steady value before the bump); A.2 is non-negative, Table 4 calls K17 the "increase in
+    yaw rate" and Table 8's reference is negative, so the index carries the sign of the
+    yaw-rate excursion of larger magnitude (negative: the car loses yaw rate).
+    """
+    high = yaw_rate_change.max(axis=1)
+    low = yaw_rate_change.min(axis=1)
+    sign = np.where(np.abs(low) > np.abs(high), -1.0, 1.0)
+    return 100.0 * sign * (high - low) / r0
+
+
 def yaw_rate_increment_rough_road(
-    p: Mapping[str, np.ndarray], sys: Descriptor, axle: Mapping[str, np.ndarray],
+    p: Mapping[str, np.ndarray], sys: Descriptor, axle: Mapping,
     duration: float = 1.5, dt: float = 5e-4,
 ) -> np.ndarray:
-    """Return the largest yaw-rate deviation (%, signed) cornering over a single bump."""
+    """Return K17 (%): Eq. A.2 cornering at ``lateral_accel`` over the single bump.
+
+    Scenario (:func:`single_bump_profile`) -> wheel loads (:func:`wheel_hop_loads`) ->
+    axle-force inputs (:func:`bump_force_inputs`) -> the linear model's yaw-rate response
+    -> :func:`rough_road_cornering_index`; each step can be replaced independently.
+    """
     V = np.real(p["speed"])
     L = np.real(p["wheelbase"])
-    ay = np.real(p["lateral_accel"])
-    m = np.real(p["mass_total"])
-    tp = np.real(p["pneumatic_trail"]) if sys.config.aligning_moments else 0.0
-    a, b = np.real(p["cg_to_front_axle"]), np.real(p["cg_to_rear_axle"])
     t = np.arange(0.0, duration + float(np.max(L / V)) + 0.5 * dt, dt)
-    loads = cornering_wheel_loads(p, p["lateral_accel"])
-    force = {"front": m * (b + tp) / L * ay, "rear": m * (a - tp) / L * ay}
-    stiff = {"front": np.real(axle["c_front"]), "rear": np.real(axle["c_rear"])}
-    n = V.shape[0]
-    u = np.zeros((n, t.size, 4))
-    hops = _wheel_hop_loads(p, t)
-    for col, name in ((2, "front"), (3, "rear")):
-        hop = hops[name]
-        slip = force[name] / stiff[name]
-        change = 0.0
-        for side in ("inner", "outer"):
-            fz0 = np.real(loads[f"{side}_{name}"])[:, None]
-            fz = np.maximum(fz0 + hop, 0.0)
-            change = change + (np.real(tire_cornering_stiffness(p_real(p), fz))
-                               - np.real(tire_cornering_stiffness(p_real(p), fz0)))
-        u[:, :, col] = change * slip[:, None]
-    ss = reduce(sys)
-    (dr,) = simulate_variables(ss, u, dt, [("r", False)])
-    r0 = ay / V
-    k = np.argmax(np.abs(dr), axis=1)
-    return 100.0 * dr[np.arange(n), k] / r0
-
-
-def p_real(p: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """Return the tire inputs of ``p`` as real column vectors for broadcasting over time."""
-    return {"tire_a3": np.real(p["tire_a3"])[:, None], "tire_a4": np.real(p["tire_a4"])[:, None]}
+    loads = wheel_hop_loads(p, single_bump_profile(p, t), dt)
+    u = bump_force_inputs(p, axle, loads)
+    (dr,) = simulate_variables(reduce(sys), u, dt, [("r", False)])
+    return rough_road_cornering_index(dr, np.real(p["lateral_accel"]) / V)
 
 
 def straight_line_stability_index(

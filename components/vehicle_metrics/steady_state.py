@@ -178,9 +178,12 @@ steer); the tire terms follow B.31 at each operating point."""
 
 def steady_turn(
     p: Mapping[str, np.ndarray], lateral_accel: np.ndarray, speed: np.ndarray,
-    config: ModelConfig = FULL_MODEL,
+    config: ModelConfig = FULL_MODEL, gains: Mapping[str, np.ndarray] | None = None,
 ) -> dict[str, np.ndarray]:
     """Return the nonlinear quasi-static turn at ``lateral_accel`` and ``speed`` (rad).
+
+    ``gains`` (:func:`steady_state_gains` of ``p``, computed when not given) supply the
+    linear steer terms and the roll gain.
 
     ``steer = theta_sw / K_eff = L a_y / V**2 + alpha_f - alpha_r + K_lin a_y`` and
     ``sideslip = b a_y / V**2 + delta_r - alpha_r``: each axle's slip angle from B.31 at its
@@ -190,8 +193,8 @@ def steady_turn(
     ``delta_r = -e_R phi + (A_R - K_SCR t_p) F_r``) linear as in the budget. Its slope in
     ``a_y`` is the tangent budget of :func:`steady_state_gains` (tested).
     """
-    axle = axle_characteristics(p, config)
-    gains = steady_state_gains(p, axle, config)
+    if gains is None:
+        gains = steady_state_gains(p, axle_characteristics(p, config), config)
     op = operating_point(p, config, lateral_accel)
     k_lin = sum(gains[f"understeer_{t}"] for t in LINEAR_STEER_TERMS)
     rad = np.pi / 180.0

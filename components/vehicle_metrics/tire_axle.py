@@ -83,15 +83,23 @@ def axle_slip_angle(
     combined_slip_factor`, 1 without a longitudinal force). Newton's method from the
     linear guess; complex-step safe (a fixed number of steps).
     """
-    bcd = sum(s * cornering_stiffness(fz, coeffs["a3"], coeffs["a4"])
-              for s, fz in zip(share, loads))
-    alpha = force / bcd - coeffs["a8"] * gamma_deg
+    alpha = linear_tire_slip_angle(force, loads, gamma_deg, coeffs, share)
     for _ in range(NEWTON_ITERATIONS):
         parts = [lateral_force_partials(alpha, fz, gamma_deg, coeffs) for fz in loads]
-        total = sum(s * d["fy"] for s, d in zip(share, parts))
-        slope = sum(s * d["d_alpha"] for s, d in zip(share, parts))
+        total = sum(s * d["fy"] for s, d in zip(share, parts, strict=True))
+        slope = sum(s * d["d_alpha"] for s, d in zip(share, parts, strict=True))
         alpha = alpha - (total - force) / slope
     return alpha
+
+
+def linear_tire_slip_angle(
+    force: np.ndarray, loads: tuple[np.ndarray, np.ndarray], gamma_deg: np.ndarray,
+    coeffs: Mapping[str, np.ndarray], share: tuple = (1.0, 1.0),
+) -> np.ndarray:
+    """Return the slip angle (deg) of the linear tire ``Fy = share BCD(Fz) (alpha + a8 gamma)``."""
+    bcd = sum(s * cornering_stiffness(fz, coeffs["a3"], coeffs["a4"])
+              for s, fz in zip(share, loads, strict=True))
+    return force / bcd - coeffs["a8"] * gamma_deg
 
 
 def axle_forces(p: Mapping[str, np.ndarray], lateral_accel: np.ndarray,
@@ -125,7 +133,7 @@ def operating_point(
         loads = {"front": (sf, sf), "rear": (sr, sr)}
     phi = roll_gain(p) * ay if config.roll else 0.0 * ay
     comp = 1.0 if config.compliance else 0.0
-    forces = dict(zip(("front", "rear"), axle_forces(p, ay, config)))
+    forces = dict(zip(("front", "rear"), axle_forces(p, ay, config), strict=True))
     coeffs = tire_coefficients(p)
     out = {}
     for axle in ("front", "rear"):
@@ -138,9 +146,7 @@ def operating_point(
         if config.tangent_tire:
             alpha = axle_slip_angle(forces[axle], loads[axle], gamma, coeffs, share)
         else:
-            bcd = sum(s * cornering_stiffness(fz, coeffs["a3"], coeffs["a4"])
-                      for s, fz in zip(share, loads[axle]))
-            alpha = forces[axle] / bcd - coeffs["a8"] * gamma
+            alpha = linear_tire_slip_angle(forces[axle], loads[axle], gamma, coeffs, share)
         out[axle] = {"fz_in": loads[axle][0], "fz_out": loads[axle][1], "gamma": gamma,
                      "force": forces[axle], "alpha": alpha}
     return out

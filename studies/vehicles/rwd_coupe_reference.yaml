@@ -67,6 +67,7 @@ scenario:
   speed: 80                 # km/h, Table 8
   lateral_accel: 0.4        # G, Appendix C step steer; steady operating point (ISO 4138 ~4 m/s2)
   accel_out_of_turn: 0.2    # G, assumed: ISO 7975's smallest longitudinal step, 2 m/s2
+  accel_evaluation_time: 1.0  # s, ISO 7975 / ISO 9816: characteristic values 1 s after onset
   bump_height: 20           # mm, assumed: Bergman's rubber strip (Fig. 56 gives no size)
   bump_length: 300          # mm, assumed
   step_ramp_time: 0.15      # s, ISO 7401 steering rise time
