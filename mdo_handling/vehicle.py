@@ -66,6 +66,9 @@ _VEHICLE_FIELDS: dict[str, tuple[str | None, str, Any, float | None, float | Non
                              _POSITIVE, None),
     "brake_distribution_front": (None, "Front share of the braking force.", s.REQUIRED,
                                  0.0, 1.0),
+    "rear_swing_arm_length": ("m", "Rear side-view swing-arm length (bump travel per carrier "
+                              "pitch rotation; anti-lift at the contact patch).", s.REQUIRED,
+                              None, None),
     "long_force_compliance_steer_front": ("deg/N", "Front toe-out per braking force (A.5).",
                                           s.REQUIRED, None, None),
     "long_force_compliance_steer_rear": ("deg/N", "Rear toe-out per braking force (A.5).",

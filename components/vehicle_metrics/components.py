@@ -71,7 +71,7 @@ TRANSIENT_UNUSED = (
     "anti_dive_angle_front", "anti_squat_angle_rear", "brake_distribution_front",
     "long_force_compliance_steer_front", "long_force_compliance_steer_rear",
     "accel_out_of_turn", "accel_evaluation_time", "drive_rear", "combined_slip_exponent",
-    "friction_coefficient",
+    "friction_coefficient", "rear_swing_arm_length",
     "cg_height", "lock_angle", "ackermann_fraction", "parking_friction",
     "tire_inflation_pressure",
 )

@@ -25,9 +25,10 @@ Scenarios (Appendix A; speed ``p["speed"]``, 80 km/h):
   stiffness and the longitudinal-force compliance steer of the vehicle file.
 * Pitch gradient (K19): braking at ``a_x`` with front share ``brake_distribution_front``;
   the suspensions carry the load transfer ``m a_x h / L`` less the anti-dive (front) and
-  anti-lift (rear) reactions ``F_x tan(theta)`` of the side-view swing-arm angles
-  (Gillespie, "Fundamentals of Vehicle Dynamics", ch. 7 "anti-dive suspension"), so the
-  pitch is ``(dF_sf / 2 k_f + dF_sr / 2 k_r) / L`` per unit ``a_x``.
+  anti-lift (rear) reactions ``F_x tan(theta)`` of the side-view swing-arm angles at the
+  contact patches (outboard brakes; Gillespie, "Fundamentals of Vehicle Dynamics", ch. 7
+  "anti-dive suspension"; Milliken & Milliken sec. 17.6), so the pitch is
+  ``(dF_sf / 2 k_f + dF_sr / 2 k_r) / L`` per unit ``a_x``.
 * Static stability factor (K20): ``T / 2h``; NHTSA stars from Table 26.
 """
 
@@ -76,9 +77,10 @@ def accel_out_of_turn_state(p: Mapping[str, np.ndarray]) -> dict[str, np.ndarray
     }
 
 
-SOLVE_ITERATIONS = 12
+SOLVE_ITERATIONS = 10
 """Chord-method steps of the K16 lateral-acceleration solve (converges at a rate of about
-``|1 - slope_true / slope_used|`` per step, below 0.1 at the reference)."""
+``|1 - slope_true / slope_used|`` per step, ~0.05 at the reference); a design whose last
+step still changes the steer by more than 1e-8 of it gets ``nan`` (flagged infeasible)."""
 
 
 def yaw_rate_increment_accel(
@@ -104,8 +106,10 @@ def yaw_rate_increment_accel(
     slope = p["wheelbase"] / Vn**2 + after["understeer_gradient"]
     ay = ay0 + 0.0 * Vn
     for _ in range(SOLVE_ITERATIONS):
-        ay = ay - (steady_turn(q, ay, Vn, config, after)["steer"] - target) / slope
-    return 100.0 * ((ay / Vn) / (ay0 / V0) - 1.0)
+        residual = steady_turn(q, ay, Vn, config, after)["steer"] - target
+        ay = ay - residual / slope
+    converged = np.abs(np.real(residual)) <= 1e-8 * np.abs(np.real(target))
+    return np.where(converged, 100.0 * ((ay / Vn) / (ay0 / V0) - 1.0), np.nan)
 
 
 def single_bump_profile(p: Mapping[str, np.ndarray], t: np.ndarray) -> dict[str, np.ndarray]:
@@ -233,13 +237,32 @@ def straight_line_stability_index(
     return p["track_width"] / 2.0 / pwf + p["wheelbase"] / 2.0 * (lf + lr * (1.0 - pwf) / pwf)
 
 
+def rear_anti_lift_tangent(p: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Return ``tan`` of the rear anti-lift angle at the contact patch (outboard brakes).
+
+    The brake torque of an outboard brake is reacted by the wheel carrier, so the
+    braking force acts on the side-view swing arm at the contact patch (Milliken &
+    Milliken, "Race Car Vehicle Dynamics", sec. 17.6), while ``anti_squat_angle_rear`` is
+    the wheel-centre angle of the drive reaction (body-mounted final drive). The carrier's
+    pitch rotation per unit bump, ``1 / rear_swing_arm_length``, moves the contact patch,
+    a wheel-centre height below the centre, by ``-R / l`` per unit bump:
+    ``tan theta_cp = tan theta_wc - R / l`` (``R`` = rear wheel-centre height).
+    """
+    return np.tan(p["anti_squat_angle_rear"]) - (
+        p["unsprung_cg_height_rear"] / p["rear_swing_arm_length"])
+
+
 def pitch_gradient(p: Mapping[str, np.ndarray]) -> np.ndarray:
-    """Return the body pitch angle per braking deceleration, rad/(m/s**2)."""
+    """Return the body pitch angle per braking deceleration, rad/(m/s**2).
+
+    Front anti-dive (contact-patch angle, outboard brakes) and rear anti-lift at the
+    contact patch (:func:`rear_anti_lift_tangent`).
+    """
     m, L = p["mass_total"], p["wheelbase"]
     transfer = m * p["cg_height"] / L
     share = p["brake_distribution_front"]
     front = transfer - share * m * np.tan(p["anti_dive_angle_front"])
-    rear = transfer - (1.0 - share) * m * np.tan(p["anti_squat_angle_rear"])
+    rear = transfer - (1.0 - share) * m * rear_anti_lift_tangent(p)
     return (front / (2.0 * p["wheel_rate_front"]) + rear / (2.0 * p["wheel_rate_rear"])) / L
 
 

@@ -82,6 +82,8 @@ VEHICLE_INPUTS: dict[str, tuple[str | None, str]] = {
     "friction_coefficient": (None, "Tire-road friction coefficient of B.35."),
     "brake_distribution_front": (None, "Front share of the braking force."),
     "drive_rear": (None, "1 for rear-wheel drive, 0 for front-wheel drive."),
+    "rear_swing_arm_length": ("m", "Rear side-view swing-arm length: bump travel per "
+                              "carrier pitch rotation (anti-lift at the contact patch)."),
     "long_force_compliance_steer_front": ("rad/N", "Toe-out per braking force, front (A.5)."),
     "long_force_compliance_steer_rear": ("rad/N", "Toe-out per braking force, rear (A.5)."),
 }
@@ -215,6 +217,7 @@ REFERENCE_SI: dict[str, float] = {
     "friction_coefficient": 1.0,
     "brake_distribution_front": 0.7,
     "drive_rear": 1.0,
+    "rear_swing_arm_length": 5.39,
     "long_force_compliance_steer_front": 3.4906585039886593e-07,
     "long_force_compliance_steer_rear": 1.7453292519943297e-07,
     "speed": 22.22222222222222,

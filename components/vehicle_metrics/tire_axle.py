@@ -51,8 +51,12 @@ from components.vehicle_metrics.parameters import FULL_MODEL, ModelConfig
 PER_DEG = 180.0 / np.pi
 """Converts N/deg to N/rad."""
 
-NEWTON_ITERATIONS = 8
-"""Newton steps of the slip-angle solve (quadratic convergence from the linear guess)."""
+NEWTON_ITERATIONS = 6
+"""Newton steps of the slip-angle solve (quadratic convergence from the linear guess:
+below 1e-12 of the force after 5 steps at 0.4 g)."""
+
+SLIP_TOLERANCE = 1e-8
+"""Largest relative force residual of the previous step accepted as converged."""
 
 
 def tire_coefficients(p: Mapping[str, np.ndarray], column: bool = False) -> dict:
@@ -81,7 +85,9 @@ def axle_slip_angle(
 
     ``share`` holds each tire's combined-slip factor (:func:`components.tire.
     combined_slip_factor`, 1 without a longitudinal force). Newton's method from the
-    linear guess; complex-step safe (a fixed number of steps).
+    linear guess; complex-step safe (a fixed number of steps). ``nan`` where the axle
+    cannot carry the force below its peak (no converged solution with a positive slope):
+    the feasibility checks then flag the design as not finite.
     """
     alpha = linear_tire_slip_angle(force, loads, gamma_deg, coeffs, share)
     for _ in range(NEWTON_ITERATIONS):
@@ -89,7 +95,9 @@ def axle_slip_angle(
         total = sum(s * d["fy"] for s, d in zip(share, parts, strict=True))
         slope = sum(s * d["d_alpha"] for s, d in zip(share, parts, strict=True))
         alpha = alpha - (total - force) / slope
-    return alpha
+    converged = (np.abs(np.real(total - force)) <= SLIP_TOLERANCE * np.abs(np.real(force))
+                 + 1e-9) & (np.real(slope) > 0.0)
+    return np.where(converged, alpha, np.nan)
 
 
 def linear_tire_slip_angle(

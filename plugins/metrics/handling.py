@@ -34,8 +34,10 @@ S, F, C, Y = "sporty", "fun_to_drive", "comfort", "safety"
 class UndersteerGradient(Metric):
     """K1. Steady-state cornering (ISO 4138 constant speed), 80 km/h, operating point 0.4 g.
 
-    Road-wheel understeer gradient ``d(theta_sw / K_eff) / d a_y`` from the budget of
-    B.12-B.20 (components.vehicle_metrics.steady_state), each contribution also reported.
+    Road-wheel understeer gradient ``d(theta_sw / K_eff) / d a_y`` at 0.4 g (the local
+    slope, ISO 4138): the budget of B.12-B.20 with every tire linearized at its own
+    operating slip, load and camber (components.vehicle_metrics.tire_axle), each
+    contribution also reported.
     """
 
     id = "understeer_gradient"
@@ -50,7 +52,8 @@ class UndersteerGradient(Metric):
 class YawRateGain(Metric):
     """K2. Steady-state cornering, 80 km/h, 0.4 g: steady yaw rate per steering-wheel angle.
 
-    Eq. B.21 with the overall understeer gradient and the effective steering ratio.
+    Eq. B.21 with the overall (tangent) understeer gradient and the effective steering
+    ratio: the incremental gain at 0.4 g, equal to the linear model's zero-frequency gain.
     """
 
     id = "yaw_rate_gain"
@@ -65,7 +68,8 @@ class YawRateGain(Metric):
 class SideslipGain(Metric):
     """K3. Steady-state cornering, 80 km/h, 0.4 g: CG side-slip angle per lateral acceleration.
 
-    ISO 8855 sign: negative when the vehicle points into the turn (nose-in).
+    The gradient ``d beta / d a_y`` at 0.4 g (tangent tires, as K1). ISO 8855 sign:
+    negative when the vehicle points into the turn (nose-in).
     """
 
     id = "sideslip_gain"
@@ -149,7 +153,8 @@ class RollOvershoot(Metric):
 class SteeringTorqueGain(Metric):
     """K9. Steady cornering (ISO 4138), 80 km/h, 0.4 g: hand-wheel torque per SWA.
 
-    No power assist (B.30): ``T_sw = -M_K / K_ST`` with B.29's steer-axis moment.
+    No power assist, B.30 as written: ``T_sw = K_S (alpha - delta) / K_ST``, in the steady
+    state ``-M_K / K_ST`` with B.29's steer-axis moment (tangent gradient at 0.4 g).
     """
 
     id = "steering_torque_gain"
@@ -176,7 +181,9 @@ class SteeringTorqueFeel(Metric):
 class OnCenterTorqueLag(Metric):
     """K11. Weave test (ISO 13741), 80 km/h, sinusoidal SWA at 0.2 Hz (linear model).
 
-    ``-phase(T_sw / SWA) / w``: positive when the torque lags the angle.
+    ``-phase(T_sw / SWA) / w`` of B.30's shaft torque ``K_S (alpha - delta) / K_ST``
+    (hand-wheel inertia and damping only with ``ModelConfig.hand_wheel_dynamics``):
+    positive when the torque lags the angle.
     """
 
     id = "on_center_torque_lag"
@@ -242,7 +249,11 @@ class YawMomentSensitivity(Metric):
 class YawRateIncrementAccel(Metric):
     """K16. Steady turn at 80 km/h and 0.4 g, steering held, then 0.2 g of drive.
 
-    Quasi-steady yaw-rate change from longitudinal load transfer and B.35 combined slip.
+    ``100 (r(t_n) / r0 - 1)`` at ``t_n`` = 1 s (ISO 7975 / ISO 9816 evaluation time) of
+    the quasi-static sequence: speed rising as ``V0 + a_x t`` under the drive force
+    ``m a_x`` on the driven axle, longitudinal load transfer ``m a_x h / L``, the driven
+    tires' lateral force reduced by the friction-ellipse combined slip, B.31 at every
+    tire's load and camber, same steering-wheel angle (Eq. A.3 as a yaw-rate change).
     """
 
     id = "yaw_rate_increment_accel"
@@ -257,8 +268,10 @@ class YawRateIncrementAccel(Metric):
 class YawRateIncrementRoughRoad(Metric):
     """K17. Steady turn at 80 km/h and 0.4 g over a single 20 mm x 300 mm bump.
 
-    Largest yaw-rate deviation (signed) over its steady value: wheel-hop load variation,
-    load-sensitive cornering stiffness, tire relaxation.
+    Bergman's index, Eq. A.2, ``(r_max - r_min) / r0`` in %, signed by the larger
+    excursion (negative: yaw rate lost). Front then rear axle cross a half-sine strip;
+    one-mass wheel hop per wheel, each tire's force at its steady slip following its load
+    through B.31, tire relaxation (B.32-B.34) in the linear model.
     """
 
     id = "yaw_rate_increment_rough_road"
@@ -284,7 +297,11 @@ class StraightLineStabilityIndex(Metric):
 
 
 class PitchGradient(Metric):
-    """K19. Straight-line braking: body pitch per deceleration with anti-dive/anti-lift."""
+    """K19. Straight-line braking: body pitch per deceleration with anti-dive/anti-lift.
+
+    Front brake share 0.70, outboard brakes: anti-dive and anti-lift at the contact
+    patches (the rear's from the wheel-centre angle and the side-view swing-arm length).
+    """
 
     id = "pitch_gradient"
     units = "deg/G"

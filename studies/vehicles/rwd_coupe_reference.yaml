@@ -12,7 +12,9 @@ vehicle:
   unsprung_mass_rear: 94            # kg, Table 7
   sprung_mass: 1187                 # kg, Table 7
   yaw_inertia: 1936                 # kg m2, Table 7 (whole vehicle)
-  roll_inertia: 392                 # kg m2, Table 7; used as the sprung mass's about its CG
+  roll_inertia: 392                 # kg m2, Table 7 "whole vehicle": B.26's I_x ("roll moment of
+                                    # inertia of total vehicle", about the x axis through the CG);
+                                    # B.26 adds m_s H^2 for the roll axis, as written
   pitch_inertia: 1946               # kg m2, Table 7 (the pitch gradient is quasi-static)
   roll_yaw_product_of_inertia: 0.0  # kg m2, assumed: Table 7 gives none
   wheelbase: 2.706                  # m, Table 7
@@ -31,6 +33,12 @@ vehicle:
   tire_vertical_stiffness: 200      # N/mm, assumed: passenger-car tire (Gillespie ch. 5)
   friction_coefficient: 1.0         # assumed: dry asphalt (B.35's mu)
   brake_distribution_front: 0.70    # assumed: fixed front brake share of a front-engined car
+                                    # (not sourced to a table; Limpert, Brake Design and Safety,
+                                    # ch. 7 discusses fixed distributions of this order)
+  rear_swing_arm_length: 5.39       # m, derived: the reference five-link (Table 11 hardpoints),
+                                    # carrier pitch per bump 0.1856 rad/m (suspension_kinematics
+                                    # bump twist); anti-lift at the contact patch 10.77 deg vs
+                                    # 14.0 deg at the wheel centre (outboard brakes, Milliken 17.6)
   long_force_compliance_steer_front: 2.0e-5  # deg/N, assumed: toe-out per braking force
   long_force_compliance_steer_rear: 1.0e-5   # deg/N, assumed (A.5 needs them; no value given)
 subsystem:                          # Table 10 (units of the catalogue, mdo_handling/variables.py)
@@ -66,9 +74,11 @@ subsystem:                          # Table 10 (units of the catalogue, mdo_hand
 scenario:
   speed: 80                 # km/h, Table 8
   lateral_accel: 0.4        # G, Appendix C step steer; steady operating point (ISO 4138 ~4 m/s2)
-  accel_out_of_turn: 0.2    # G, assumed: ISO 7975's smallest longitudinal step, 2 m/s2
+  accel_out_of_turn: 0.2    # G, ISO 7975's smallest longitudinal level (2 m/s2); the drive
+                            # force is m a_x (drag and rolling resistance neglected)
   accel_evaluation_time: 1.0  # s, ISO 7975 / ISO 9816: characteristic values 1 s after onset
-  bump_height: 20           # mm, assumed: Bergman's rubber strip (Fig. 56 gives no size)
-  bump_length: 300          # mm, assumed
+  bump_height: 20           # mm, assumed, NOT sourced: Bergman's rubber strip (Fig. 56 gives
+                            # no size; no source found); K17 scales with it (see docs)
+  bump_length: 300          # mm, assumed, not sourced
   step_ramp_time: 0.15      # s, ISO 7401 steering rise time
   step_duration: 6.0        # s
