@@ -51,7 +51,12 @@ import numpy as np
 
 from components.steering import steer_axis_moment
 from components.units import STANDARD_GRAVITY as G
-from components.vehicle_metrics.loads import roll_axis_arm, roll_stiffness_split, static_wheel_loads
+from components.vehicle_metrics.loads import (
+    direct_transfer_arms,
+    roll_axis_arm,
+    roll_stiffness_split,
+    static_wheel_loads,
+)
 from components.vehicle_metrics.parameters import ModelConfig
 
 VARIABLES = ("beta", "r", "phi", "p", "delta", "omega", "F_f", "F_r")
@@ -141,9 +146,8 @@ def descriptor(
     tp = p["pneumatic_trail"] if config.aligning_moments else 0.0 * V
     ratio = p["steering_ratio"]
     kf, _ = roll_stiffness_split(p)
-    L, T = p["wheelbase"], p["track_width"]
-    h_f = ms * p["sprung_cg_to_rear_axle"] / L * p["roll_center_height_front"] + (
-        p["unsprung_mass_front"] * p["unsprung_cg_height_front"])
+    T = p["track_width"]
+    h_f, h_r = direct_transfer_arms(p)
     ixz = p["roll_yaw_product_of_inertia"]
     iB, iR, iPhi, iP, iD, iW, iF, iRr = range(8)
 
@@ -218,8 +222,6 @@ def descriptor(
     B[:, iRr, 3] = 1.0
     # Load sensitivity of the axle force under the lateral load transfer
     # dFz = (h (F_f + F_r) / m + K_phi,axle phi) / T (tangent tire, tire_axle).
-    h_r = ms * p["sprung_cg_to_front_axle"] / L * p["roll_center_height_rear"] + (
-        p["unsprung_mass_rear"] * p["unsprung_cg_height_rear"])
     kr = p["roll_stiffness_total"] - kf
     for row, h, k_roll, name in ((iF, h_f, kf, "front"), (iRr, h_r, kr, "rear")):
         sens = axle[f"load_sensitivity_{name}"]

@@ -62,21 +62,33 @@ def static_wheel_loads(p: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndar
     return front, rear
 
 
-def load_transfer_per_accel(p: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+def direct_transfer_arms(p: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Return the front and rear lateral load transfer not through the springs, kg*m.
+
+    ``m_s (b_s/L) h_rcF + m_uF h_uF`` and ``m_s (a_s/L) h_rcR + m_uR h_uR`` (roll-centre and
+    unsprung terms of B.8-B.11): times ``a_y / T`` the load each wheel gains or loses.
+    """
+    L, ms = p["wheelbase"], p["sprung_mass"]
+    return (ms * p["sprung_cg_to_rear_axle"] / L * p["roll_center_height_front"]
+            + p["unsprung_mass_front"] * p["unsprung_cg_height_front"],
+            ms * p["sprung_cg_to_front_axle"] / L * p["roll_center_height_rear"]
+            + p["unsprung_mass_rear"] * p["unsprung_cg_height_rear"])
+
+
+def load_transfer_per_accel(
+    p: Mapping[str, np.ndarray], roll: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
     """Return the lateral load transfer of the front and rear axle per lateral acceleration.
 
     ``dFz / a_y`` in N/(m/s**2) (the bracket of B.8-B.11 times ``g``): each wheel of the
-    axle gains (outside) or loses (inside) this much per unit ``a_y``.
+    axle gains (outside) or loses (inside) this much per unit ``a_y``. ``roll=False``
+    leaves out the springs' share (a body that does not roll).
     """
-    L, T = p["wheelbase"], p["track_width"]
-    ms = p["sprung_mass"]
+    T = p["track_width"]
     kf, kr = roll_stiffness_split(p)
-    roll = roll_gain(p)
-    front = (ms * p["sprung_cg_to_rear_axle"] / L * p["roll_center_height_front"]
-             + kf * roll + p["unsprung_mass_front"] * p["unsprung_cg_height_front"]) / T
-    rear = (ms * p["sprung_cg_to_front_axle"] / L * p["roll_center_height_rear"]
-            + kr * roll + p["unsprung_mass_rear"] * p["unsprung_cg_height_rear"]) / T
-    return front, rear
+    gain = roll_gain(p) if roll else 0.0 * T
+    hf, hr = direct_transfer_arms(p)
+    return (hf + kf * gain) / T, (hr + kr * gain) / T
 
 
 def cornering_wheel_loads(

@@ -88,8 +88,7 @@ def steady_state_gains(
     kphi = roll_gain(p) if config.roll else zero
     c0f, c0r = axle["c_front_static"], axle["c_rear_static"]
     zf, zr = axle["c_front_zero_slip"], axle["c_rear_zero_slip"]
-    dfz = front_load_transfer(p, config)
-    dfz_r = rear_load_transfer(p, config)
+    dfz, dfz_r = load_transfer_per_accel(p, config.roll)
     sens_f = axle["load_sensitivity_front"] * dfz / cf
     sens_r = axle["load_sensitivity_rear"] * dfz_r / cr
 
@@ -150,24 +149,6 @@ def steady_state_gains(
         roll_arm=roll_axis_arm(p),
     )
     return out
-
-
-def front_load_transfer(p: Mapping[str, np.ndarray], config: ModelConfig) -> np.ndarray:
-    """Return the front lateral load transfer per lateral acceleration, N/(m/s**2)."""
-    if config.roll:
-        return load_transfer_per_accel(p)[0]
-    L = p["wheelbase"]
-    return (p["sprung_mass"] * p["sprung_cg_to_rear_axle"] / L * p["roll_center_height_front"]
-            + p["unsprung_mass_front"] * p["unsprung_cg_height_front"]) / p["track_width"]
-
-
-def rear_load_transfer(p: Mapping[str, np.ndarray], config: ModelConfig) -> np.ndarray:
-    """Return the rear lateral load transfer per lateral acceleration, N/(m/s**2)."""
-    if config.roll:
-        return load_transfer_per_accel(p)[1]
-    L = p["wheelbase"]
-    return (p["sprung_mass"] * p["sprung_cg_to_front_axle"] / L * p["roll_center_height_rear"]
-            + p["unsprung_mass_rear"] * p["unsprung_cg_height_rear"]) / p["track_width"]
 
 
 LINEAR_STEER_TERMS = ("roll_steer", "lat_force_compliance_steer", "aligning_torque_compliance",
