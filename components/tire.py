@@ -42,8 +42,12 @@ Reference coefficient set (:data:`MF_REFERENCE`)
 
 Relaxation (B.32-B.34): the lateral force lags the steady-state force with the time
 constant ``RL / Vx`` (:func:`relaxation_time_constant`).
-Combined slip (B.35, Pacejka "Tire and Vehicle Dynamics", ch. 3, brush model): see
-:func:`combined_slip_cornering_stiffness`.
+Combined slip: the cornering stiffness under a longitudinal force of B.35 (Pacejka "Tire
+and Vehicle Dynamics", ch. 3, brush model), :func:`combined_slip_cornering_stiffness`; the
+lateral force under a prescribed longitudinal force, :func:`combined_lateral_force` (the
+friction ellipse with B.35's exponent and the longitudinal peak of Bakker et al. 1987,
+:data:`MF_LONGITUDINAL_REFERENCE`). Tangent characteristics at any operating point:
+:func:`lateral_force_partials`.
 """
 
 from __future__ import annotations
@@ -300,8 +304,10 @@ def combined_slip_factor(
     """
     ratio = _cabs(fx_n) / peak_longitudinal_force(fz_n, long_coeffs)
     saturated = np.real(ratio) >= 1.0
-    safe = np.where(saturated, 0.5, ratio)
-    return np.where(saturated, 0.0 * ratio, (1.0 - safe**n) ** (1.0 / n))
+    free = np.real(ratio) <= 0.0  # no longitudinal force (and no 0**n derivative in n)
+    safe = np.where(saturated | free, 0.5, ratio)
+    return np.where(saturated, 0.0 * ratio,
+                    np.where(free, 1.0 + 0.0 * ratio, (1.0 - safe**n) ** (1.0 / n)))
 
 
 def combined_lateral_force(
@@ -503,6 +509,8 @@ def tire_properties(
         ),
         "aligning_stiffness": aligning_stiffness(c_alpha, pneumatic_trail[col]),
         "relaxation_time_constant": relaxation_time_constant(relaxation_length, speed),
+        "lateral_force_share": combined_slip_factor(fx, fz, combined_slip_exponent[col]),
+        "peak_longitudinal_force": peak_longitudinal_force(fz),
     }
 
 
@@ -514,6 +522,8 @@ _TIRE_OUTPUTS: dict[str, tuple[str | None, str]] = {
     "peak_lateral_force": ("N", "maximum lateral force over slip, D + SV"),
     "combined_cornering_stiffness": ("N/deg", "cornering stiffness under fx (B.35)"),
     "aligning_stiffness": ("N*m/deg", "pneumatic trail times cornering stiffness"),
+    "lateral_force_share": (None, "combined slip: Fy / Fy0 under fx (friction ellipse)"),
+    "peak_longitudinal_force": ("N", "longitudinal force limit Dx (Bakker et al. 1987)"),
 }
 
 _LOAD = ("fz", "tire_a3", "tire_a4")
@@ -526,6 +536,8 @@ _TIRE_DEPENDS: dict[str, tuple[str, ...]] = {
     "combined_cornering_stiffness": (*_LOAD, "camber", "fx", "combined_slip_exponent"),
     "aligning_stiffness": (*_LOAD, "camber", "pneumatic_trail"),
     "relaxation_time_constant": ("relaxation_length", "speed"),
+    "lateral_force_share": ("fz", "fx", "combined_slip_exponent"),
+    "peak_longitudinal_force": ("fz",),
 }
 """Which inputs each output depends on (the declared sparsity)."""
 
@@ -574,6 +586,11 @@ class TireComp(om.ExplicitComponent):
     cornering_stiffness_load_curvature : (N, k), 1/(deg*N): C2 of B.15
     peak_lateral_force : (N, k), N
     aligning_stiffness : (N, k), N*m/deg
+    lateral_force_share : (N, k)
+        Combined slip: the share of the pure-slip lateral force left under ``fx``
+        (:func:`combined_slip_factor`, friction ellipse with B.35's exponent).
+    peak_longitudinal_force : (N, k), N
+        ``Dx`` of :data:`MF_LONGITUDINAL_REFERENCE`.
     relaxation_time_constant : (N,), s (B.34)
     tire_infeasible : (N,)
         1.0 where an input is out of range (:data:`TIRE_INPUT_BOUNDS`) or the longitudinal

@@ -220,6 +220,10 @@ def test_component_reference_values():
         0.0277 * c[0])
     assert prob.get_val("relaxation_time_constant", units="ms")[0] == pytest.approx(19.0125)
     assert prob.get_val("n_tire_infeasible")[0] == 0.0
+    z = np.array([FZ_FRONT, FZ_FRONT - 500, FZ_FRONT + 500]) / 1000.0
+    np.testing.assert_allclose(prob.get_val("peak_longitudinal_force")[0],
+                               (-21.3 * z + 1144.0) * z, rtol=1e-12)
+    np.testing.assert_array_equal(prob.get_val("lateral_force_share")[0], 1.0)  # fx = 0
 
 
 def test_component_population_equals_one_by_one():
@@ -228,7 +232,8 @@ def test_component_population_equals_one_by_one():
     prob.run_model()
     outs = ["cornering_stiffness", "camber_stiffness", "cornering_stiffness_load_slope",
             "cornering_stiffness_load_curvature", "peak_lateral_force",
-            "combined_cornering_stiffness", "aligning_stiffness", "relaxation_time_constant"]
+            "combined_cornering_stiffness", "aligning_stiffness", "relaxation_time_constant",
+            "lateral_force_share", "peak_longitudinal_force"]
     pop = {o: prob.get_val(o).copy() for o in outs}
     for i in range(n):
         single = _problem(1, **{k: v[i:i + 1] for k, v in POP.items()})

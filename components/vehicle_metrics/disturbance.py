@@ -106,9 +106,10 @@ def yaw_rate_increment_accel(
     slope = p["wheelbase"] / Vn**2 + after["understeer_gradient"]
     ay = ay0 + 0.0 * Vn
     for _ in range(SOLVE_ITERATIONS):
-        residual = steady_turn(q, ay, Vn, config, after)["steer"] - target
+        turn = steady_turn(q, ay, Vn, config, after)
+        residual = turn["steer"] - target
         ay = ay - residual / slope
-    converged = np.abs(np.real(residual)) <= 1e-8 * np.abs(np.real(target))
+    converged = (np.abs(np.real(residual)) <= 1e-8 * np.abs(np.real(target))) & turn["ok"]
     return np.where(converged, 100.0 * ((ay / Vn) / (ay0 / V0) - 1.0), np.nan)
 
 

@@ -83,8 +83,9 @@ def steady_responses(p: Mapping[str, np.ndarray], config: ModelConfig = FULL_MOD
     out = {f"understeer_{k}": ss[f"understeer_{k}"] * PER_G for k in UNDERSTEER_TERMS}
     wheels = cornering_wheel_loads(p, p["lateral_accel"])
     ssf = disturbance.static_stability_factor(p)
+    solved = axle["operating_point_ok"]  # else not finite: flagged infeasible
     out.update(
-        understeer_gradient=ss["understeer_gradient"] * PER_G,
+        understeer_gradient=np.where(solved, ss["understeer_gradient"] * PER_G, np.nan),
         yaw_rate_gain=ss["yaw_rate_gain"],
         sideslip_gain=ss["sideslip_gain"] * PER_G,
         roll_gain=ss["roll_gain"] * PER_G,

@@ -188,6 +188,7 @@ def steady_turn(
         p["lat_force_compliance_steer_rear"]
         - p["aligning_torque_compliance_steer_rear"] * tp) * op["rear"]["force"]
     return {
+        "ok": op["front"]["ok"] & op["rear"]["ok"],
         "steer": L * lateral_accel / speed**2 + alpha_f - alpha_r + k_lin * lateral_accel,
         "sideslip": b * lateral_accel / speed**2 + delta_r - alpha_r,
         "yaw_rate": lateral_accel / speed,

@@ -127,7 +127,10 @@ def operating_point(
 
     Keys ``front``, ``rear``, each with ``fz_in``, ``fz_out`` (N), ``gamma`` (deg, both
     tires), ``force`` (axle lateral force, N) and ``alpha`` (deg, the slip angle solving
-    B.31 for the force; with ``tangent_tire`` off the linear tire's ``F / sum BCD``).
+    B.31 for the force; with ``tangent_tire`` off the linear tire's ``F / sum BCD``) and
+    ``ok`` (False where no slip angle below the tire's peak gives the force: such a design
+    gets the linear tire's slip angle, finite, and is flagged through
+    ``operating_point_ok``).
     ``p["longitudinal_load_transfer"]`` and ``p["drive_force_<axle>"]`` (N per tire), if
     present, shift the loads and reduce the force through the combined slip.
     """
@@ -151,12 +154,14 @@ def operating_point(
         fx = p.get(f"drive_force_{axle}")
         share = (1.0, 1.0) if fx is None else tuple(
             combined_slip_factor(fx, fz, p["combined_slip_exponent"]) for fz in loads[axle])
+        alpha = linear_tire_slip_angle(forces[axle], loads[axle], gamma, coeffs, share)
+        ok = np.isfinite(np.real(alpha))
         if config.tangent_tire:
-            alpha = axle_slip_angle(forces[axle], loads[axle], gamma, coeffs, share)
-        else:
-            alpha = linear_tire_slip_angle(forces[axle], loads[axle], gamma, coeffs, share)
+            solved = axle_slip_angle(forces[axle], loads[axle], gamma, coeffs, share)
+            ok = np.isfinite(np.real(solved))
+            alpha = np.where(ok, solved, np.where(np.isfinite(np.real(alpha)), alpha, 0.0))
         out[axle] = {"fz_in": loads[axle][0], "fz_out": loads[axle][1], "gamma": gamma,
-                     "force": forces[axle], "alpha": alpha}
+                     "force": forces[axle], "alpha": alpha, "ok": ok}
     return out
 
 
@@ -170,7 +175,8 @@ def axle_characteristics(
     (``dFy_out/dFz - dFy_in/dFz``, N of axle force per N of lateral load transfer),
     ``c_front_zero_slip``/``c_rear_zero_slip`` (``BCD(Fz_in) + BCD(Fz_out)``, the B.15
     stiffness), ``c_front_static``/``c_rear_static`` (one tire's BCD at the static load),
-    ``fz_min`` (the lower inner wheel load), and ``op`` (:func:`operating_point`).
+    ``fz_min`` (the lower inner wheel load), ``operating_point_ok`` (both axles' slip
+    angles solved) and ``op`` (:func:`operating_point`).
     """
     sf, sr = static_wheel_loads(p)
     op = operating_point(p, config)
@@ -187,13 +193,18 @@ def axle_characteristics(
         if config.tangent_tire:
             inner, outer = (lateral_force_partials(pt["alpha"], fz, pt["gamma"], coeffs)
                             for fz in loads)
-            out[f"c_{axle}"] = (inner["d_alpha"] + outer["d_alpha"]) * PER_DEG
-            out[f"camber_{axle}"] = (inner["d_gamma"] + outer["d_gamma"]) * PER_DEG
-            sens = outer["d_fz"] - inner["d_fz"]
+            ok = pt["ok"]  # an unsolved axle keeps finite (zero-slip) values; it is flagged
+            out[f"c_{axle}"] = np.where(ok, (inner["d_alpha"] + outer["d_alpha"]) * PER_DEG,
+                                        zero_slip)
+            out[f"camber_{axle}"] = np.where(
+                ok, (inner["d_gamma"] + outer["d_gamma"]) * PER_DEG,
+                sum(tire_camber_stiffness(p, fz) for fz in loads))
+            sens = np.where(ok, outer["d_fz"] - inner["d_fz"], 0.0)
             out[f"load_sensitivity_{axle}"] = sens if config.load_transfer else 0.0 * sens
         else:
             out[f"c_{axle}"] = zero_slip
             out[f"camber_{axle}"] = sum(tire_camber_stiffness(p, fz) for fz in loads)
             out[f"load_sensitivity_{axle}"] = 0.0 * zero_slip
     out["fz_min"] = np.minimum(op["front"]["fz_in"], op["rear"]["fz_in"])
+    out["operating_point_ok"] = op["front"]["ok"] & op["rear"]["ok"]
     return out
