@@ -6,21 +6,16 @@ Scenarios (Appendix A; speed ``p["speed"]``, 80 km/h):
   at the CG (side-wind moment, Appendix A "Disturbance Sensitivity", Eq. A.13-A.14 with
   the lateral force left out); metric = steady yaw rate per moment, deg/s per kN*m.
 * Yaw-rate increment accelerating out of a turn (K16): steady turn at ``lateral_accel``
-  with the steering wheel held; the driven axle then transmits ``m a_x`` (``a_x`` =
-  ``accel_out_of_turn``), which moves ``m a_x h / L`` from the front to the rear axle and
-  reduces the driven tires' cornering stiffness (B.35, issue 3's function). Metric:
-  ``100 (r_after / r_before - 1)`` of the quasi-steady yaw rate at the same speed and
-  steering-wheel angle (Bergman's understeer-angle increment, Eq. A.3, expressed as a
-  yaw-rate change).
+  with the steering wheel held; the driven axle then transmits ``m a_x`` and the speed
+  rises (:func:`accel_out_of_turn_state`); quasi-static sequence evaluated 1 s later
+  (:func:`yaw_rate_increment_accel`). Metric ``100 (r_n / r_0 - 1)``.
 * Yaw-rate increment cornering over a single bump (K17): steady turn at
   ``lateral_accel``; both wheels of the front, then (``L / V`` later) the rear axle roll
-  over a half-sine bump of ``bump_height`` and ``bump_length`` (Bergman's single-strip
-  test, Fig. 56). Each wheel's load follows a wheel-hop model (unsprung mass on the
-  wheel rate and damper, tire spring; body fixed, Gillespie ch. 5), the tires' steady
-  force at their steady slip angle follows the load through the load-sensitive cornering
-  stiffness (B.31; ``Fz`` clipped at zero when a wheel leaves the ground), and the
-  difference enters the linear model through its tire-lag equations (relaxation,
-  B.32-B.34). Metric: the largest yaw-rate deviation (signed) over its steady value, %.
+  over a half-sine strip (:func:`single_bump_profile`); each wheel's load follows a
+  one-mass wheel-hop model (:func:`wheel_hop_loads`), each tire's steady force at its
+  operating slip follows the load through B.31 (:func:`bump_force_inputs`) and enters the
+  linear model through its tire-lag equations (B.32-B.34). Metric: Eq. A.2
+  (:func:`rough_road_cornering_index`).
 * Straight-line stability index (K18): Eq. A.5 with static per-tire cornering
   stiffness and the longitudinal-force compliance steer of the vehicle file.
 * Pitch gradient (K19): braking at ``a_x`` with front share ``brake_distribution_front``;
