@@ -72,10 +72,11 @@ def accel_out_of_turn_state(p: Mapping[str, np.ndarray]) -> dict[str, np.ndarray
     }
 
 
-SOLVE_ITERATIONS = 10
-"""Chord-method steps of the K16 lateral-acceleration solve (converges at a rate of about
-``|1 - slope_true / slope_used|`` per step, ~0.05 at the reference); a design whose last
-step still changes the steer by more than 1e-8 of it gets ``nan`` (flagged infeasible)."""
+SOLVE_ITERATIONS = 6
+"""Secant steps of the K16 lateral-acceleration solve after a first step on the tangent
+slope (superlinear: the steer residual is below 1e-10 of the steer after 4 at the
+reference, after 6 at 0.35 g); a design whose last residual exceeds 1e-10 of the steer gets
+``nan`` (flagged infeasible)."""
 
 
 def yaw_rate_increment_accel(
@@ -99,12 +100,18 @@ def yaw_rate_increment_accel(
     Vn = state["speed"]
     after = steady_state_gains(q, axle_characteristics(q, config), config)
     slope = p["wheelbase"] / Vn**2 + after["understeer_gradient"]
-    ay = ay0 + 0.0 * Vn
-    for _ in range(SOLVE_ITERATIONS):
+    ay_prev = ay0 + 0.0 * Vn
+    res_prev = steady_turn(q, ay_prev, Vn, config, after)["steer"] - target
+    ay = ay_prev - res_prev / slope
+    for _ in range(SOLVE_ITERATIONS):  # secant steps from the tangent's first step
         turn = steady_turn(q, ay, Vn, config, after)
         residual = turn["steer"] - target
-        ay = ay - residual / slope
-    converged = (np.abs(np.real(residual)) <= 1e-8 * np.abs(np.real(target))) & turn["ok"]
+        step = ay - ay_prev
+        moved = np.real(step) != 0.0
+        secant = np.where(moved, (residual - res_prev) / np.where(moved, step, 1.0), slope)
+        ay_prev, res_prev = ay, residual
+        ay = ay - residual / secant
+    converged = (np.abs(np.real(residual)) <= 1e-10 * np.abs(np.real(target))) & turn["ok"]
     return np.where(converged, 100.0 * ((ay / Vn) / (ay0 / V0) - 1.0), np.nan)
 
 
