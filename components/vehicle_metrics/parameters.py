@@ -217,7 +217,7 @@ REFERENCE_SI: dict[str, float] = {
     "friction_coefficient": 1.0,
     "brake_distribution_front": 0.7,
     "drive_rear": 1.0,
-    "rear_swing_arm_length": 5.39,
+    "rear_swing_arm_length": 14.39,
     "long_force_compliance_steer_front": 3.4906585039886593e-07,
     "long_force_compliance_steer_rear": 1.7453292519943297e-07,
     "speed": 22.22222222222222,

@@ -35,9 +35,9 @@ vehicle:
   brake_distribution_front: 0.70    # assumed: fixed front brake share of a front-engined car
                                     # (not sourced to a table; Limpert, Brake Design and Safety,
                                     # ch. 7 discusses fixed distributions of this order)
-  rear_swing_arm_length: 5.39       # m, derived: the reference five-link (Table 11 hardpoints),
-                                    # carrier pitch per bump 0.1856 rad/m (suspension_kinematics
-                                    # bump twist); anti-lift at the contact patch 10.77 deg vs
+  rear_swing_arm_length: 14.39      # m, derived: the reference five-link (joint-fit hardpoints),
+                                    # carrier pitch 0.0695 rad per m of bump (suspension_kinematics
+                                    # bump twist); anti-lift at the contact patch 12.80 deg vs
                                     # 14.0 deg at the wheel centre (outboard brakes, Milliken 17.6)
   long_force_compliance_steer_front: 2.0e-5  # deg/N, assumed: toe-out per braking force
   long_force_compliance_steer_rear: 1.0e-5   # deg/N, assumed (A.5 needs them; no value given)
