@@ -238,8 +238,8 @@ def test_component_population_equals_one_by_one():
     for i in range(n):
         single = _problem(1, **{k: v[i:i + 1] for k, v in POP.items()})
         single.run_model()
-        for o in outs:
-            np.testing.assert_array_equal(single.get_val(o)[0], pop[o][i])
+        for o in outs:  # equal to the last bit but for numpy's vectorized pow (1 ulp)
+            np.testing.assert_allclose(single.get_val(o)[0], pop[o][i], rtol=1e-15, atol=0.0)
 
 
 def test_component_partials():
