@@ -107,7 +107,7 @@ def yaw_rate_increment_accel(
         turn = steady_turn(q, ay, Vn, config, after)
         residual = turn["steer"] - target
         step = ay - ay_prev
-        moved = np.real(step) != 0.0
+        moved = (np.real(step) != 0.0) & (np.real(residual - res_prev) != 0.0)
         secant = np.where(moved, (residual - res_prev) / np.where(moved, step, 1.0), slope)
         ay_prev, res_prev = ay, residual
         ay = ay - residual / secant
