@@ -68,6 +68,9 @@ _VEHICLE_FIELDS: dict[str, tuple[str | None, str, Any, float | None, float | Non
                              _POSITIVE, None),
     "brake_distribution_front": (None, "Front share of the braking force.", s.REQUIRED,
                                  0.0, 1.0),
+    "rear_swing_arm_length": ("m", "Rear side-view swing-arm length (bump travel per carrier "
+                              "pitch rotation; anti-lift at the contact patch).", s.REQUIRED,
+                              None, None),
     "long_force_compliance_steer_front": ("deg/N", "Front toe-out per braking force (A.5).",
                                           s.REQUIRED, None, None),
     "long_force_compliance_steer_rear": ("deg/N", "Rear toe-out per braking force (A.5).",
@@ -80,6 +83,8 @@ _SCENARIO_FIELDS: dict[str, tuple[str | None, str, Any, float | None, float | No
                       1.0),
     "accel_out_of_turn": ("G", "Longitudinal acceleration out of the turn (K16).", 0.2,
                           _POSITIVE, 1.0),
+    "accel_evaluation_time": ("s", "Time after the drive onset at which K16 is taken.", 1.0,
+                              _POSITIVE, None),
     "bump_height": ("mm", "Single-bump height (K17).", 20.0, 0.0, None),
     "bump_length": ("mm", "Single-bump length (K17).", 300.0, _POSITIVE, None),
     "step_ramp_time": ("s", "Steering ramp of the step steer (ISO 7401).", 0.15, _POSITIVE,

@@ -82,6 +82,8 @@ VEHICLE_INPUTS: dict[str, tuple[str | None, str]] = {
     "friction_coefficient": (None, "Tire-road friction coefficient of B.35."),
     "brake_distribution_front": (None, "Front share of the braking force."),
     "drive_rear": (None, "1 for rear-wheel drive, 0 for front-wheel drive."),
+    "rear_swing_arm_length": ("m", "Rear side-view swing-arm length: bump travel per "
+                              "carrier pitch rotation (anti-lift at the contact patch)."),
     "long_force_compliance_steer_front": ("rad/N", "Toe-out per braking force, front (A.5)."),
     "long_force_compliance_steer_rear": ("rad/N", "Toe-out per braking force, rear (A.5)."),
 }
@@ -91,6 +93,7 @@ SCENARIO_INPUTS: dict[str, tuple[str | None, str]] = {
     "speed": ("m/s", "Forward speed of every scenario (80 km/h)."),
     "lateral_accel": ("m/s**2", "Steady-state operating point and step-steer level (0.4 g)."),
     "accel_out_of_turn": ("m/s**2", "Longitudinal acceleration applied in the turn (K16)."),
+    "accel_evaluation_time": ("s", "Time after the drive onset at which K16 is taken."),
     "bump_height": ("m", "Height of the single bump (K17)."),
     "bump_length": ("m", "Length of the single bump (K17)."),
     "step_ramp_time": ("s", "Steering ramp time of the step steer (ISO 7401)."),
@@ -126,6 +129,13 @@ class ModelConfig:
         Tire aligning moments (pneumatic trail) in the yaw moment and steer-axis moment.
     load_transfer : bool
         Effective axle stiffness with lateral load transfer (False: static-load stiffness).
+    tangent_tire : bool
+        Each tire linearized at its operating slip, load and camber (tangent of B.31, with
+        the load sensitivity under lateral load transfer); False: the linear tire, B.31's
+        BCD at zero slip (:mod:`~components.vehicle_metrics.tire_axle`).
+    hand_wheel_dynamics : bool
+        Add the hand wheel's inertia and damping (B.27 under angle control) to B.30's
+        shaft torque ``K_S (alpha - delta)``; False (default): B.30 as written.
     """
 
     steering_compliance: bool = True
@@ -134,11 +144,13 @@ class ModelConfig:
     compliance: bool = True
     aligning_moments: bool = True
     load_transfer: bool = True
+    tangent_tire: bool = True
+    hand_wheel_dynamics: bool = False
 
     @classmethod
     def bicycle(cls) -> ModelConfig:
-        """Return the linear 2-DOF single-track configuration."""
-        return cls(False, False, False, False, False, False)
+        """Return the linear 2-DOF single-track configuration (linear tire)."""
+        return cls(False, False, False, False, False, False, False, False)
 
 
 FULL_MODEL = ModelConfig()
@@ -205,11 +217,13 @@ REFERENCE_SI: dict[str, float] = {
     "friction_coefficient": 1.0,
     "brake_distribution_front": 0.7,
     "drive_rear": 1.0,
+    "rear_swing_arm_length": 14.39,
     "long_force_compliance_steer_front": 3.4906585039886593e-07,
     "long_force_compliance_steer_rear": 1.7453292519943297e-07,
     "speed": 22.22222222222222,
     "lateral_accel": 3.92266,
     "accel_out_of_turn": 1.96133,
+    "accel_evaluation_time": 1.0,
     "bump_height": 0.02,
     "bump_length": 0.3,
     "step_ramp_time": 0.15,
