@@ -32,6 +32,8 @@ from typing import Any
 import numpy as np
 import openmdao.api as om
 
+from components.units import declared_units
+
 ATTRIBUTES: tuple[str, ...] = ("sporty", "fun_to_drive", "comfort", "safety")
 
 
@@ -148,9 +150,10 @@ class BrandScoringComp(om.ExplicitComponent):
                     f"{self.msginfo}: metric {m.id!r} needs a non-zero reference value to be "
                     f"normalized, got {ref!r}"
                 )
-            self.add_input(m.id, np.full(n, ref), units=m.units, desc=m.description)
-            self.add_input(f"{m.id}_ref", ref, units=m.units, desc="reference vehicle value")
-            self.add_input(f"{m.id}_benchmark", ref, units=m.units, desc="benchmark value")
+            units = declared_units(m.units)
+            self.add_input(m.id, np.full(n, ref), units=units, desc=m.description)
+            self.add_input(f"{m.id}_ref", ref, units=units, desc="reference vehicle value")
+            self.add_input(f"{m.id}_benchmark", ref, units=units, desc="benchmark value")
             self.add_output(f"{m.id}_normalized", np.ones(n), desc="metric / reference")
         self.add_input("attribute_targets", np.zeros(len(ATTRIBUTES)), desc="Eq. 5 goals y")
         self.add_input("attribute_weights", np.full(len(ATTRIBUTES), 0.25), desc="Eq. 5 weights w")

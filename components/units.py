@@ -12,3 +12,14 @@ STANDARD_GRAVITY = 9.80665
 
 if "G" not in _UNIT_LIB.unit_table:
     add_unit("G", f"{STANDARD_GRAVITY}*m/s**2", "standard gravity (lateral acceleration in g)")
+
+
+def declared_units(units: str | None) -> str | None:
+    """Units as a component declares them: None for a dimensionless quantity.
+
+    The metric plugins spell a dimensionless metric ``"unitless"``; a component that
+    declares it so while its source declares None makes OpenMDAO warn of a 'unitless'
+    input fed by an output without units. Every component uses this function, so both
+    ends of a connection say None.
+    """
+    return None if units in (None, "", "unitless") else units

@@ -183,6 +183,7 @@ def run_study(
     which steps finished. An interrupted (Ctrl-C) or failed run is marked as such and leaves
     only complete files behind.
     """
+    from mdo_handling import provenance as prov
     from mdo_handling.progress import Progress
     from mdo_handling.runfolder import RunFolder
     from mdo_handling.study import KINDS
@@ -190,11 +191,13 @@ def run_study(
     study = load_study(file, profile)
     if seed is not None:
         study.data["seed"] = int(seed)
+    provenance = prov.collect(study, profile)
     kind = KINDS[study.kind]
     if kind.run is None:
         raise StudyError([Problem(str(file), None, "kind",
                                   f"study kind {study.kind!r} cannot be run")])
     folder = RunFolder(out if out is not None else default_run_folder(file))
+    folder.annotate("provenance", provenance)
     progress = Progress(quiet)
     progress(f"{study.kind} study {study.file.name} -> {folder.root}")
     folder.write_yaml("study.expanded.yaml", {**study.data, "_source": str(study.file),
@@ -202,10 +205,13 @@ def run_study(
     folder.step_done("study.expanded.yaml")
     try:
         results = kind.run(study, folder, progress)
+        provenance["seeds"] = prov.concept_seeds(results)
+        results = {"provenance": provenance, **results}
+        folder.annotate("provenance", provenance)
         folder.write_json("results.json", results)
         folder.step_done("results.json")
         if kind.report is not None:
-            kind.report(folder, results)
+            write_report(kind, folder, results)
             folder.step_done("report")
     except KeyboardInterrupt:
         folder.finish("interrupted", "interrupted by the user (Ctrl-C)")
@@ -238,8 +244,23 @@ def report_run(run_dir: str | Path) -> Path:
         raise StudyError([Problem(str(expanded), None, "kind",
                                   f"no report for study kind {kind_name!r}")])
     folder = RunFolder(run_dir)
-    KINDS[kind_name].report(folder, folder.read_json("results.json"))
+    write_report(KINDS[kind_name], folder, folder.read_json("results.json"))
     return run_dir
+
+
+def write_report(kind: Any, folder: Any, results: dict[str, Any]) -> None:
+    """Write a kind's tables, figures and ``report.md``, opened by the provenance header.
+
+    The header (:func:`mdo_handling.provenance.header_markdown`) carries the budget banner
+    of a budget-limited run; runs written before provenance existed get none.
+    """
+    from mdo_handling import provenance as prov
+
+    kind.report(folder, results)
+    report_md = folder.path("report.md")
+    if "provenance" in results and report_md.is_file():
+        text = report_md.read_text(encoding="utf-8")
+        folder.write_text("report.md", prov.stamp_report(text, results["provenance"]))
 
 
 def write_study_n2(file: str | Path, out: str | Path, level: int | None = None,

@@ -61,6 +61,18 @@ class Metric:
     k_index: ClassVar[int | None] = None
     reference_value: ClassVar[float | None] = None
 
+    @classmethod
+    def model_units(cls) -> str | None:
+        """:attr:`units` as an OpenMDAO variable declares them: None for ``"unitless"``.
+
+        Every component declares a dimensionless metric with None on both ends of a
+        connection, so OpenMDAO never warns of a 'unitless' input fed by an output
+        without units.
+        """
+        from components.units import declared_units
+
+        return declared_units(cls.units)
+
     def compute(self, responses: Mapping[str, np.ndarray]) -> np.ndarray:
         """Return the metric for a whole population, shape ``(N,)``, in :attr:`units`.
 

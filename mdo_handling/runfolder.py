@@ -115,6 +115,11 @@ class RunFolder:
         plt.close(fig)
         return self.write_bytes(f"figures/{name}.png", buf.getvalue())
 
+    def annotate(self, key: str, value: Any) -> None:
+        """Record ``value`` under ``key`` in ``status.json`` (e.g. the run's provenance)."""
+        self._status[key] = value
+        self.write_json("status.json", self._status)
+
     def step_done(self, step: str) -> None:
         """Record that ``step`` finished (and persist the status)."""
         self._status["steps"].append({"step": step, "at": _now()})

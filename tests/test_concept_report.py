@@ -40,7 +40,7 @@ def test_variable_bushing_and_hardpoint_rows_hand_computed():
     assert rows["wheel_rate_front"][4] == pytest.approx(0.0)
     bush = {r[1]: r for r in rc.bushing_rows(res)}
     assert bush["lower_front"][2:] == pytest.approx([3305.0, 3470.25, 5.0])
-    assert bush["tie_rod"][4] == pytest.approx(0.0)
+    assert bush["tie_rod"][2:] == ["rigid", "rigid", "-"]  # 1e9 N/mm: a rigid link
     hp = {r[1]: r for r in rc.hardpoint_rows(res)}
     shift = 10.0 * 0.05 * 10  # every coordinate of the two moved points, mm
     assert hp["lower_outer"][-1] == pytest.approx(math.sqrt(3) * shift)
@@ -234,6 +234,6 @@ def test_zero_reference_gives_na_not_a_number():
     res["reference"]["variables"]["roll_steer_front"] = 0.0
     rows = {r[0]: r for r in rc.variable_rows(res)}
     assert rows["roll_steer_front"][4] == "n/a"
-    res["reference"]["bushings"]["front"]["tie_rod"] = 0.0
+    res["reference"]["bushings"]["front"]["lower_front"] = 0.0
     bush = {r[1]: r for r in rc.bushing_rows(res)}
-    assert bush["tie_rod"][4] == "n/a"
+    assert bush["lower_front"][4] == "n/a"

@@ -23,6 +23,7 @@ from collections.abc import Mapping
 import numpy as np
 import openmdao.api as om
 
+from components.units import declared_units
 from components.vehicle_metrics import feasibility
 from components.vehicle_metrics.model import (
     FEASIBILITY_INPUTS,
@@ -223,7 +224,7 @@ class MetricsComp(om.ExplicitComponent):
             self.add_input(f"response:{name}", np.full(n, default), units=units)
         rows = np.arange(n)
         for m in self.options["metrics"]:
-            self.add_output(m.id, np.ones(n), units=m.units if m.units != "unitless" else None)
+            self.add_output(m.id, np.ones(n), units=declared_units(m.units))
             for name in self._response_units:
                 self.declare_partials(m.id, f"response:{name}", rows=rows, cols=rows)
         for check in (*feasibility.CHECKS, ""):

@@ -34,7 +34,16 @@ from typing import Any
 import numpy as np
 
 from mdo_handling import ATTRIBUTES
+from mdo_handling.reporting.numbers import (
+    bushing_change_row,
+    percent_cell,
+    percent_change,
+    seconds,
+    units_label,
+)
 from mdo_handling.reporting.tables import markdown_table
+
+__all__ = ["percent_change"]  # the one % change of every report (reporting.numbers)
 
 KINEMATIC_PREFIXES = ("roll_camber_", "roll_steer_", "roll_center_height_", "anti_dive_",
                       "anti_squat_")
@@ -46,19 +55,6 @@ def slug(name: str) -> str:
     ``fun_to_drive``)."""
     out = re.sub(r"[^0-9a-zA-Z]+", "_", name).strip("_").lower()
     return out or "concept"
-
-
-def percent_change(reference: float, value: float) -> float | None:
-    """Return ``100 (value / reference - 1)``, or None when the reference is zero."""
-    if reference == 0.0:
-        return None
-    return 100.0 * (value / reference - 1.0)
-
-
-def _pct_cell(reference: float, value: float) -> float | str:
-    """% change for a table cell; ``"n/a"`` when the reference is zero."""
-    pct = percent_change(reference, value)
-    return "n/a" if pct is None else pct
 
 
 def variable_group(var_id: str) -> str:
@@ -84,8 +80,8 @@ def _reference(concepts: Mapping[str, Mapping[str, Any]]) -> Mapping[str, Any]:
 def _units(concepts: Mapping[str, Mapping[str, Any]], key: str) -> str:
     for res in concepts.values():
         if key in res.get("units", {}):
-            return res["units"][key] or ""
-    return ""
+            return units_label(res["units"][key])
+    return units_label(None)
 
 
 # -- tables ------------------------------------------------------------------------------
@@ -119,8 +115,9 @@ def variable_rows(result: Mapping[str, Any]) -> list[list[Any]]:
     rows = []
     for vid in DESIGN_VARIABLES:
         if vid in ref and vid in new:
-            rows.append([vid, result.get("units", {}).get(vid) or DESIGN_VARIABLES[vid].units
-                         or "", ref[vid], new[vid], _pct_cell(ref[vid], new[vid])])
+            rows.append([vid, units_label(result.get("units", {}).get(vid)
+                                          or DESIGN_VARIABLES[vid].units),
+                         ref[vid], new[vid], percent_cell(ref[vid], new[vid])])
     return rows
 
 
@@ -130,7 +127,7 @@ def bushing_rows(result: Mapping[str, Any]) -> list[list[Any]]:
     for axle, level2 in result.get("level2", {}).items():
         ref = result["reference"]["bushings"][axle]
         for name, k in level2["bushings"].items():
-            rows.append([axle, name, ref[name], k, _pct_cell(ref[name], k)])
+            rows.append([axle, *bushing_change_row(name, ref[name], k)])
     return rows
 
 
@@ -149,16 +146,23 @@ def hardpoint_rows(result: Mapping[str, Any]) -> list[list[Any]]:
 def run_rows(concepts: Mapping[str, Mapping[str, Any]]) -> list[list[Any]]:
     """Rows of the run table: convergence, cost and the level-2 consistency of each concept."""
     return [[name, res["converged"], res["stop_reason"], res["iterations"],
-             res["model_evaluations"], res["wall_time_s"], res["final"]["objective"],
+             res["model_evaluations"], seconds(res["wall_time_s"]), res["final"]["objective"],
              res["consistency"]["max_abs"], res["consistency"]["max_rel"]]
             for name, res in concepts.items()]
 
 
 RUN_HEADERS = ["concept", "converged", "stop reason", "ATC iterations", "model evaluations",
-               "wall time (s)", "objective", "max abs gap t - r", "max relative gap"]
+               "wall time (s)", "objective (-)", "max abs gap t - r", "max relative gap (-)"]
 
 
 # -- figures ------------------------------------------------------------------------------
+def palette(concepts: Mapping[str, Mapping[str, Any]]) -> dict[str, str]:
+    """The study's colours: one per concept, in the order of the concept list."""
+    from mdo_handling.reporting.palette import concept_palette
+
+    return concept_palette(list(concepts))
+
+
 def attribute_chart(concepts: Mapping[str, Mapping[str, Any]], title: str):
     """Figure 15: grouped bars of the attributes (higher is better) of every concept."""
     from mdo_handling.reporting.figures import ATTRIBUTE_LABELS, grouped_bars
@@ -167,7 +171,7 @@ def attribute_chart(concepts: Mapping[str, Mapping[str, Any]], title: str):
     series.update({name: [res["final"]["attributes"][a] for a in ATTRIBUTES]
                    for name, res in concepts.items()})
     return grouped_bars([ATTRIBUTE_LABELS[a] for a in ATTRIBUTES], series,
-                        "attribute value (higher is better)", title)
+                        "attribute value (higher is better)", title, palette(concepts))
 
 
 def variable_change_chart(concepts: Mapping[str, Mapping[str, Any]], variables: Sequence[str],
@@ -179,7 +183,8 @@ def variable_change_chart(concepts: Mapping[str, Mapping[str, Any]], variables: 
     for name, res in concepts.items():
         ref, new = res["reference"]["variables"], res["final"]["variables"]
         series[name] = [percent_change(ref[v], new[v]) or 0.0 for v in variables]
-    return grouped_bars(list(variables), series, "% change from the reference", title)
+    return grouped_bars(list(variables), series, "% change from the reference", title,
+                        palette(concepts), value_labels=True)
 
 
 def tire_figure(concepts: Mapping[str, Mapping[str, Any]]):
@@ -191,7 +196,7 @@ def tire_figure(concepts: Mapping[str, Mapping[str, Any]]):
     designs.update({name: (res["final"]["variables"]["tire_a3"],
                            res["final"]["variables"]["tire_a4"])
                     for name, res in concepts.items()})
-    return cornering_stiffness_curves(designs)
+    return cornering_stiffness_curves(designs, colours=palette(concepts))
 
 
 def suspension_for(axle: str, point_names: Sequence[str], name: str | None = None):
@@ -258,7 +263,8 @@ def write_suspension(folder: Any, concepts: Mapping[str, Mapping[str, Any]]) -> 
             stiffness[name] = [level2["bushings"].get(n, ref_bush[n])
                                for n in suspension.link_names()]
         paths = write_suspension_figures(suspension, designs, stiffness, folder.path("figures"),
-                                         prefix=f"{axle}_suspension")
+                                         prefix=f"{axle}_suspension",
+                                         colours=palette(concepts))
         written += [p.stem for p in paths]
     return written
 
@@ -327,10 +333,60 @@ def rank_finding(concepts: Mapping[str, Mapping[str, Any]], concept: str, attrib
             **extra}
 
 
-def findings_markdown(findings: Sequence[Mapping[str, Any]]) -> str:
-    """Return the findings as a Markdown table (statement, holds, numbers)."""
-    rows = [[f["statement"], "yes" if f["holds"] else "**no**", f["reason"]] for f in findings]
+def findings_markdown(findings: Sequence[Mapping[str, Any]], judged: bool = True) -> str:
+    """Return the findings as a Markdown table (statement, holds, numbers).
+
+    With ``judged=False`` (a budget-limited run) the column says "not judged" beside what
+    the numbers show, so that a smoke run never reads "yes".
+    """
+    def verdict(holds: bool) -> str:
+        word = "yes" if holds else "**no**"
+        return word if judged else f"not judged (numbers: {word.strip('*')})"
+
+    rows = [[f["statement"], verdict(f["holds"]), f["reason"]] for f in findings]
     return markdown_table(["finding (dissertation)", "holds here", "numbers"], rows)
+
+
+def _design_vector(result: Mapping[str, Any]) -> np.ndarray:
+    """Every subsystem variable, hardpoint coordinate and bushing of a concept, in order."""
+    parts = [float(v) for _, v in sorted(result["final"]["variables"].items())]
+    for _, level2 in sorted(result.get("level2", {}).items()):
+        parts += [c for _, xyz in sorted(level2["hardpoints"].items()) for c in map(float, xyz)]
+        parts += [float(k) for _, k in sorted(level2["bushings"].items())]
+    return np.asarray(parts)
+
+
+def identical_designs(concepts: Mapping[str, Mapping[str, Any]],
+                      rtol: float = 1e-9) -> list[list[str]]:
+    """Groups (two or more) of concepts whose designs are the same.
+
+    Same design: every subsystem variable, hardpoint coordinate and bushing stiffness equal
+    within ``rtol`` (relative). Different concepts with one design mean the search did not
+    tell their objectives apart (typically a budget-limited run), so their differences in
+    the report are not differences of the concepts.
+    """
+    groups: list[list[str]] = []
+    vectors = {n: _design_vector(r) for n, r in concepts.items()}
+    for name, v in vectors.items():
+        for group in groups:
+            w = vectors[group[0]]
+            if v.shape == w.shape and np.allclose(v, w, rtol=rtol, atol=0.0):
+                group.append(name)
+                break
+        else:
+            groups.append([name])
+    return [g for g in groups if len(g) > 1]
+
+
+def identical_designs_markdown(groups: Sequence[Sequence[str]]) -> str:
+    """The warning of the report for :func:`identical_designs` (empty without groups)."""
+    if not groups:
+        return ""
+    named = "; ".join(" and ".join(g) for g in groups)
+    return (f"\n> **Identical designs: {named}.** These concepts came out with the same "
+            "subsystem variables, hardpoints and bushings, so the differences between them "
+            "in this report are not differences of the concepts; findings that compare them "
+            "say nothing.\n")
 
 
 # -- the whole report ----------------------------------------------------------------------
@@ -338,7 +394,8 @@ def write_concept_report(folder: Any, concepts: Mapping[str, Mapping[str, Any]],
                          title: str, targets: Mapping[str, Mapping[str, float]] | None,
                          findings: Sequence[Mapping[str, Any]], intro: str,
                          notes: str = "", published: Mapping[str, Any] | None = None,
-                         published_table: str = "") -> dict[str, list[str]]:
+                         published_table: str = "", judged: bool = True
+                         ) -> dict[str, list[str]]:
     """Write every table, figure and ``report.md`` of a set of concepts.
 
     Parameters
@@ -358,6 +415,8 @@ def write_concept_report(folder: Any, concepts: Mapping[str, Mapping[str, Any]],
     published, published_table : optional
         The dissertation's concept metrics (``load_published``) and the table they are
         from; adds :func:`write_published_comparison`'s tables and section.
+    judged : bool
+        False for a budget-limited run: the findings are shown but not judged.
 
     Returns
     -------
@@ -407,7 +466,9 @@ def write_concept_report(folder: Any, concepts: Mapping[str, Mapping[str, Any]],
 
     series = {"reference": _reference(concepts)["attributes"]}
     series.update({n: r["final"]["attributes"] for n, r in concepts.items()})
-    folder.write_figure("attribute_spider", attribute_spider(series, title=title))
+    folder.write_figure("attribute_spider", attribute_spider(
+        series, title=title, colours=palette(concepts),
+        relative_to=_reference(concepts)["attributes"]))
     folder.write_figure("attribute_chart", attribute_chart(concepts, title))
     figures += ["attribute_spider", "attribute_chart"]
     design_vars = [v for v in _reference(concepts)["variables"]
@@ -427,14 +488,19 @@ def write_concept_report(folder: Any, concepts: Mapping[str, Mapping[str, Any]],
     total_time = sum(r[5] for r in runs)
     total_evals = sum(r[4] for r in runs)
     lines = [
-        f"# {title}\n", intro, "\n## Attributes (higher is better)\n",
+        f"# {title}\n", intro, identical_designs_markdown(identical_designs(concepts)),
+        "\n## Attributes (higher is better)\n",
         markdown_table(["", *ATTRIBUTES], att_rows, 3),
         "\n![attribute spider](figures/attribute_spider.png)\n",
         "\n![attribute chart](figures/attribute_chart.png)\n",
-        "\n## Findings\n", findings_markdown(findings) if findings else "(none checked)\n",
+        "\n## Findings\n" if judged else
+        "\n## Findings (not judged: budget-limited run)\n\nThe budget of this run is below "
+        "the study's (see the banner above): the table shows what the numbers say, not "
+        "whether the dissertation's finding holds.\n",
+        findings_markdown(findings, judged) if findings else "(none checked)\n",
     ]
     if notes:
-        lines += ["\n", notes]
+        lines += ["\n", notes if judged else f"What the numbers show (not judged): {notes}"]
     comparison = write_published_comparison(folder, concepts, published, published_table)
     if comparison:
         tables += ["published_metrics", "published_agreement"]

@@ -11,8 +11,25 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
 
-BRAND_COLOURS = ("tab:red", "tab:green", "tab:purple", "tab:orange", "tab:cyan", "tab:brown",
-                 "tab:pink", "tab:olive")
+from mdo_handling.reporting.palette import concept_palette
+
+
+def shared_picks(picks: Mapping[str, int]) -> dict[int, list[str]]:
+    """Pareto index -> the brands that picked it, for indices picked by two or more."""
+    by_index: dict[int, list[str]] = {}
+    for brand, i in picks.items():
+        by_index.setdefault(int(i), []).append(brand)
+    return {i: b for i, b in by_index.items() if len(b) > 1}
+
+
+def shared_picks_note(picks: Mapping[str, int]) -> str:
+    """Markdown note naming the brands that picked one and the same Pareto design."""
+    shared = shared_picks(picks)
+    if not shared:
+        return ""
+    named = "; ".join(f"{' and '.join(b)} (design {i})" for i, b in shared.items())
+    return (f"\n> **Same pick: {named}.** These brands chose the same Pareto design; the plots "
+            "draw the first as a star and the others as rings around it.\n")
 
 
 def correlation_heatmap(r: np.ndarray, labels: Sequence[str], threshold: float, title: str):
@@ -80,8 +97,12 @@ def pareto_scatter(
     labels: Mapping[str, str] | None = None,
     title: str = "",
     reference: Mapping[str, float] | None = None,
+    colours: Mapping[str, str] | None = None,
 ):
     """Scatter plots of a Pareto set, one panel per pair, the brands' picks highlighted.
+
+    Brands that picked the same design are all visible: the first as a star, the others
+    as rings of growing size around it (labelled "same design as ...").
 
     Parameters
     ----------
@@ -95,8 +116,15 @@ def pareto_scatter(
         Axis label per key.
     reference : mapping, optional
         Key -> the reference vehicle's value, drawn as a black cross.
+    colours : mapping, optional
+        Brand -> colour (default: :func:`~mdo_handling.reporting.palette.concept_palette`
+        of the brands in ``picks`` order).
     """
     labels = labels or {}
+    palette = dict(colours or concept_palette(list(picks)))
+    first_at: dict[int, str] = {}
+    for brand, i in picks.items():
+        first_at.setdefault(int(i), brand)
     n = len(panels)
     cols = min(n, 2)
     rows = int(np.ceil(n / cols))
@@ -104,10 +132,18 @@ def pareto_scatter(
     for k, (x, y) in enumerate(panels):
         ax = axes[k // cols][k % cols]
         ax.scatter(data[x], data[y], s=14, c="0.55", alpha=0.7, label="Pareto set")
-        for c, (brand, i) in enumerate(picks.items()):
-            ax.scatter([data[x][i]], [data[y][i]], s=90, marker="*",
-                       color=BRAND_COLOURS[c % len(BRAND_COLOURS)], edgecolor="black",
-                       zorder=3, label=brand)
+        seen: dict[int, int] = {}
+        for brand, i in picks.items():
+            colour = palette.get(brand, "tab:blue")
+            n_before = seen.get(int(i), 0)
+            seen[int(i)] = n_before + 1
+            if n_before == 0:  # the first brand at this design: a star
+                ax.scatter([data[x][i]], [data[y][i]], s=110, marker="*", color=colour,
+                           edgecolor="black", zorder=3, label=brand, gid=brand)
+            else:  # the others: rings of growing size around it, so that none hides
+                ax.scatter([data[x][i]], [data[y][i]], s=110 + 160 * n_before, marker="o",
+                           facecolors="none", edgecolors=colour, linewidths=2.0, zorder=3,
+                           label=f"{brand} (same design as {first_at[int(i)]})", gid=brand)
         if reference is not None and x in reference and y in reference:
             ax.scatter([reference[x]], [reference[y]], s=70, marker="X", color="black",
                        zorder=4, label="reference")

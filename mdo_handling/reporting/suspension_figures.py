@@ -26,6 +26,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 
+from mdo_handling.reporting.palette import colour_of
+
 VIEWS = (("Front view", 1, 2, "y (mm)"), ("Side view", 0, 2, "x (mm)"),
          ("Top view", 0, 1, "x (mm)"))
 """(title, horizontal axis index, vertical axis index, horizontal label)."""
@@ -41,7 +43,8 @@ def _new_figure(width: float, height: float) -> Figure:
 
 
 def geometry_views(
-    suspension: Any, designs: Mapping[str, np.ndarray], title: str | None = None
+    suspension: Any, designs: Mapping[str, np.ndarray], title: str | None = None,
+    colours: Mapping[str, str] | None = None,
 ) -> Figure:
     """Draw the suspension in front, side and top views, one colour per design.
 
@@ -54,6 +57,8 @@ def geometry_views(
         (solid), the others dashed.
     title : str, optional
         Figure title.
+    colours : mapping, optional
+        Design -> colour (the study's palette, :mod:`mdo_handling.reporting.palette`).
 
     Returns
     -------
@@ -62,10 +67,9 @@ def geometry_views(
     """
     fig = _new_figure(13.0, 4.6)
     axes = fig.subplots(1, 3)
-    colours = ("tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple")
     for k, (label, P) in enumerate(designs.items()):
         P = np.asarray(P, dtype=float) * 1e3
-        colour = colours[k % len(colours)]
+        colour = colour_of(colours, label, k)
         style = "-" if k == 0 else "--"
         idx = suspension.point_index
         lower, upper, _ = suspension.steer_axis(P[None] * 1e-3)
@@ -111,6 +115,7 @@ def bump_curves(
     travel_mm: Sequence[float],
     curves: Mapping[str, tuple[Sequence[float], Sequence[float]]],
     title: str | None = None,
+    colours: Mapping[str, str] | None = None,
 ) -> Figure:
     """Draw bump steer (toe-in positive) and bump camber against wheel travel.
 
@@ -128,8 +133,9 @@ def bump_curves(
     ax_s, ax_c = fig.subplots(1, 2, sharey=True)
     for k, (label, (steer, camber)) in enumerate(curves.items()):
         style = "-" if k == 0 else "--"
-        ax_s.plot(steer, travel_mm, style, marker=".", label=label)
-        ax_c.plot(camber, travel_mm, style, marker=".", label=label)
+        colour = colour_of(colours, label, k)
+        ax_s.plot(steer, travel_mm, style, marker=".", label=label, color=colour)
+        ax_c.plot(camber, travel_mm, style, marker=".", label=label, color=colour)
     ax_s.set_xlabel("toe angle (deg, toe-in +)")
     ax_c.set_xlabel("camber angle (deg, top outward +)")
     ax_s.set_ylabel("wheel travel (mm, bump +)")
@@ -150,6 +156,7 @@ def bushing_stiffness_chart(
     stiffness: Mapping[str, Sequence[float]],
     rigid_threshold: float = 1e8,
     title: str | None = None,
+    colours: Mapping[str, str] | None = None,
 ) -> Figure:
     """Draw grouped bars of bushing radial stiffness (N/mm) per link and design.
 
@@ -164,7 +171,7 @@ def bushing_stiffness_chart(
         values = np.asarray(values, dtype=float)
         rigid = values >= rigid_threshold
         ax.bar(x[~rigid] + (k - (len(stiffness) - 1) / 2) * width, values[~rigid], width,
-               label=label)
+               label=label, color=colour_of(colours, label, k))
         for i in np.flatnonzero(rigid):
             ax.text(x[i] + (k - (len(stiffness) - 1) / 2) * width, 0.0, "rigid",
                     rotation=90, ha="center", va="bottom", fontsize=8)
@@ -201,6 +208,7 @@ def write_suspension_figures(
     out_dir: str | Path,
     travel_mm: Sequence[float] = tuple(np.linspace(-80.0, 80.0, 17)),
     prefix: str | None = None,
+    colours: Mapping[str, str] | None = None,
 ) -> list[Path]:
     """Write geometry views, bump curves and the bushing chart of several designs.
 
@@ -218,6 +226,8 @@ def write_suspension_figures(
         Wheel travel of the bump curves (mm).
     prefix : str, optional
         File-name prefix (default: ``<type id>_<axle>``).
+    colours : mapping, optional
+        Design -> colour (the study's palette).
 
     Returns
     -------
@@ -234,10 +244,12 @@ def write_suspension_figures(
               for i, label in enumerate(designs)}
     what = f"{suspension.id} ({suspension.axle})"
     figures = {
-        "geometry": geometry_views(suspension, designs, title=f"{what} hardpoints"),
-        "bump_curves": bump_curves(travel, curves, title=f"{what} bump steer and camber"),
+        "geometry": geometry_views(suspension, designs, title=f"{what} hardpoints",
+                                   colours=colours),
+        "bump_curves": bump_curves(travel, curves, title=f"{what} bump steer and camber",
+                                   colours=colours),
         "bushings": bushing_stiffness_chart(
             [lk.description or lk.name for lk in suspension.links], stiffness,
-            title=f"{what} bushing stiffness"),
+            title=f"{what} bushing stiffness", colours=colours),
     }
     return [save_figure(fig, out_dir / f"{prefix}_{name}.png") for name, fig in figures.items()]

@@ -5,11 +5,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from mdo_handling.reporting.numbers import format_number
+
 
 def _cell(value: Any, digits: int) -> str:
-    if isinstance(value, float):
-        return f"{value:.{digits}f}" if abs(value) >= 1e-3 or value == 0 else f"{value:.3e}"
-    return str(value)
+    return format_number(value, digits)
 
 
 def text_table(headers: Sequence[str], rows: Sequence[Sequence[Any]], digits: int = 3) -> str:

@@ -61,6 +61,7 @@ def cornering_stiffness_curves(
     marked_loads_n: Mapping[str, float] | None = None,
     path: str | os.PathLike | None = None,
     dpi: int = 120,
+    colours: Mapping[str, str] | None = None,
 ) -> Figure:
     """Return Fig. 64/19: cornering stiffness (N/deg) against normal load (N).
 
@@ -73,13 +74,18 @@ def cornering_stiffness_curves(
         Largest load drawn.
     marked_loads_n : mapping, optional
         Label -> load, drawn as vertical lines (e.g. the static front and rear loads).
+    colours : mapping, optional
+        Label -> colour (the study's palette, :mod:`mdo_handling.reporting.palette`).
     """
+    from mdo_handling.reporting.palette import colour_of
+
     designs = designs or {"reference": (tire.MF_REFERENCE["a3"], tire.MF_REFERENCE["a4"])}
     fz = np.linspace(0.0, fz_max_n, 401)
     fig = Figure(figsize=(6.4, 4.4))
     ax = fig.add_subplot()
-    for label, (a3, a4) in designs.items():
-        ax.plot(fz, tire.cornering_stiffness(fz, a3, a4), label=f"{label} (a3={a3:g}, a4={a4:g})")
+    for k, (label, (a3, a4)) in enumerate(designs.items()):
+        ax.plot(fz, tire.cornering_stiffness(fz, a3, a4), color=colour_of(colours, label, k),
+                label=f"{label} (a3={a3:g}, a4={a4:g})", gid=label)
     for label, load in (marked_loads_n or {}).items():
         ax.axvline(load, color="0.5", ls="--", lw=0.8)
         ax.text(load, ax.get_ylim()[0], f" {label}", rotation=90, va="bottom", fontsize="small")

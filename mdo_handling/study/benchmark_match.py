@@ -257,15 +257,12 @@ def published_section(folder: Any, results: dict[str, Any]) -> list[str]:
     ]
 
 
-def _pct(before: float, after: float) -> float | str:
-    return "-" if before == 0.0 else 100.0 * (after - before) / abs(before)
-
-
 def report(folder, results: dict[str, Any]) -> None:
     """Write Tables 17-20, the consistency table, the figures and ``report.md``."""
     from components.tire import cornering_stiffness
     from mdo_handling import registry
     from mdo_handling.reporting.atc_figures import plot_atc_convergence
+    from mdo_handling.reporting.numbers import bushing_change_row, percent_cell, units_label
     from mdo_handling.reporting.suspension_figures import write_suspension_figures
     from mdo_handling.reporting.tables import markdown_table
     from mdo_handling.reporting.tire_figures import cornering_stiffness_curves
@@ -278,8 +275,8 @@ def report(folder, results: dict[str, Any]) -> None:
 
     ref_vars, fin_vars = results["reference"]["variables"], results["final"]["variables"]
     s_head = ["variable", "units", "original", "optimized", "% change"]
-    s_rows = [[k, units.get(k) or "-", ref_vars[k], fin_vars[k], _pct(ref_vars[k], fin_vars[k])]
-              for k in fin_vars]
+    s_rows = [[k, units_label(units.get(k)), ref_vars[k], fin_vars[k],
+               percent_cell(ref_vars[k], fin_vars[k])] for k in fin_vars]
     a3 = (ref_vars.get("tire_a3"), fin_vars.get("tire_a3"))
     a4 = (ref_vars.get("tire_a4"), fin_vars.get("tire_a4"))
     folder.write_table("subsystem", s_head, s_rows, 4)
@@ -288,7 +285,7 @@ def report(folder, results: dict[str, Any]) -> None:
     bushing_md = {}
     for axle, lv in results["level2"].items():
         ref_b = results["reference"]["bushings"][axle]
-        rows = [[k, ref_b[k], v, _pct(ref_b[k], v)] for k, v in lv["bushings"].items()]
+        rows = [bushing_change_row(k, ref_b[k], v) for k, v in lv["bushings"].items()]
         folder.write_table(f"bushings_{axle}", b_head, rows, 1)
         bushing_md[axle] = markdown_table(b_head, rows, 1)
         susp = registry.suspensions().get(lv["suspension"])()

@@ -16,6 +16,7 @@ fun-to-drive).
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from mdo_handling import ATTRIBUTES
@@ -105,6 +106,7 @@ def findings(results: dict[str, Any]) -> list[dict[str, Any]]:
 
 def report(folder, results: dict[str, Any]) -> None:
     """Write Tables 9-11, Figures 14-26, the findings and ``report.md``."""
+    from mdo_handling.provenance import budget_limited
     from mdo_handling.reporting.concepts import write_concept_report
     from mdo_handling.reporting.tables import markdown_table
 
@@ -118,7 +120,7 @@ def report(folder, results: dict[str, Any]) -> None:
         "Case study 1 (Hazare 2014, §5.1): one chassis concept per brand on the common "
         "architecture. Each concept minimizes Eq. 5, the DNA-weighted sum of "
         "|achieved - desired| attributes, by ATC over the vehicle and the redesigned axles.\n\n"
-        f"Market data: `{results['market_file']}`. Reference attributes (our model's "
+        f"Market data: `{Path(results['market_file']).name}`. Reference attributes (our model's "
         "reference metrics normalized by themselves): "
         + ", ".join(f"{a} {results['reference_attributes'][a]:.3f}" for a in ATTRIBUTES)
         + ".\n\nTargets and weights (`tables/objectives.md`):\n\n"
@@ -142,8 +144,10 @@ def report(folder, results: dict[str, Any]) -> None:
     write_concept_report(folder, results["concepts"], title="Brand concepts (case study 1)",
                          targets={n: o["targets"] for n, o in objectives.items()},
                          findings=found, intro=intro, notes=notes,
-                         published=results.get("published"), published_table="Table 9")
-    folder.write_json("findings.json", found)
+                         published=results.get("published"), published_table="Table 9",
+                         judged=not budget_limited(results))
+    folder.write_json("findings.json", [{**f, "judged": not budget_limited(results)}
+                                        for f in found])
 
 
 def first_objective(study) -> dict[str, Any]:

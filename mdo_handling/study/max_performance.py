@@ -130,6 +130,7 @@ def findings(results: dict[str, Any]) -> list[dict[str, Any]]:
 
 def report(folder, results: dict[str, Any]) -> None:
     """Write Tables 13-15, Figures 27-34, the findings and ``report.md``."""
+    from mdo_handling.provenance import budget_limited
     from mdo_handling.reporting.concepts import write_concept_report
     from mdo_handling.reporting.tables import markdown_table
 
@@ -168,8 +169,10 @@ def report(folder, results: dict[str, Any]) -> None:
     write_concept_report(folder, results["concepts"],
                          title="Maximum-performance concepts (case study 2)", targets=None,
                          findings=found, intro=intro, notes=notes,
-                         published=results.get("published"), published_table="Table 13")
-    folder.write_json("findings.json", found)
+                         published=results.get("published"), published_table="Table 13",
+                         judged=not budget_limited(results))
+    folder.write_json("findings.json", [{**f, "judged": not budget_limited(results)}
+                                        for f in found])
 
 
 register_objective("max_performance", first_objective)

@@ -10,6 +10,7 @@ Eq. 5 over the Pareto set. See ``docs/study_pareto_doe.md``.
 from __future__ import annotations
 
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -145,14 +146,16 @@ def _catalogue_value(vehicle, name: str) -> float:
 
 def report(folder, results: dict[str, Any]) -> None:
     """Write the picks tables, the Pareto scatter plots and ``report.md``."""
-    from mdo_handling.reporting.study_figures import pareto_scatter
+    from mdo_handling.reporting.numbers import units_label
+    from mdo_handling.reporting.study_figures import pareto_scatter, shared_picks_note
     from mdo_handling.reporting.tables import markdown_table
 
     ids, names = results["metrics"], results["variables"]
     brands = list(results["brands"])
     lines = [
         "# Pareto-set selection by weighted goal programming (case study 5)\n",
-        f"Vehicle `{results['vehicle']}`, market `{results['market_file']}`, seed "
+        f"Vehicle `{Path(results['vehicle']).name}`, market "
+        f"`{Path(results['market_file']).name}`, seed "
         f"{results['seed']}; {len(names)} design variables (Table 22 bounds), "
         f"{len(ids)} metrics normalized by the reference vehicle's own model values.\n",
         "## Brand goals (Eq. 5)\n",
@@ -169,14 +172,16 @@ def report(folder, results: dict[str, Any]) -> None:
         rows = [[b, p["index"], p["goal_deviation"], *p["attributes"].values()]
                 for b, p in picks.items()]
         folder.write_table(f"picks_{mode}", headers, rows, 4)
-        design_rows = [[n, results["reference_design"][n],
+        design_rows = [[n, units_label(DESIGN_VARIABLES[n].units),
+                        results["reference_design"][n],
                         *(picks[b]["design"][n] for b in brands)] for n in names]
-        folder.write_table(f"pick_designs_{mode}", ["variable", "reference", *brands],
+        folder.write_table(f"pick_designs_{mode}", ["variable", "units", "reference", *brands],
                            design_rows, 4)
-        metric_rows = [[m, results["reference_metrics"][m],
+        metric_rows = [[m, units_label(results["metric_units"].get(m)),
+                        results["reference_metrics"][m],
                         *(res["metrics"][picks[b]["index"]][k] for b in brands)]
                        for k, m in enumerate(ids)]
-        folder.write_table(f"pick_metrics_{mode}", ["metric", "reference", *brands],
+        folder.write_table(f"pick_metrics_{mode}", ["metric", "units", "reference", *brands],
                            metric_rows, 4)
         A = np.array(res["attributes"])
         K = np.array(res["normalized"])
@@ -206,6 +211,7 @@ def report(folder, results: dict[str, Any]) -> None:
             f"evaluations in {ga['seconds']:.1f} s ({ga['stop_reason']}); "
             f"{res['pareto_size']} feasible non-dominated designs in the final population.\n",
             markdown_table(headers, rows, 4),
+            shared_picks_note({b: p["index"] for b, p in picks.items()}),
             f"\n![attributes](figures/pareto_{mode}_attributes.png)\n",
             f"![metrics](figures/pareto_{mode}_metrics.png)\n",
         ]
