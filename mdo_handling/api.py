@@ -20,6 +20,8 @@ __all__ = [
     "StudyError",
     "Vehicle",
     "__version__",
+    "check_study",
+    "compare_runs",
     "json_schema",
     "list_plugins",
     "load_market",
@@ -32,8 +34,10 @@ __all__ = [
     "run_study",
     "step_steer_report",
     "validate_study",
+    "variable_catalogue",
     "vehicle_metrics",
     "write_study_n2",
+    "write_study_template",
 ]
 
 
@@ -184,7 +188,7 @@ def run_study(
     only complete files behind.
     """
     from mdo_handling import provenance as prov
-    from mdo_handling.progress import Progress
+    from mdo_handling.progress import running
     from mdo_handling.runfolder import RunFolder
     from mdo_handling.study import KINDS
 
@@ -198,30 +202,30 @@ def run_study(
                                   f"study kind {study.kind!r} cannot be run")])
     folder = RunFolder(out if out is not None else default_run_folder(file))
     folder.annotate("provenance", provenance)
-    progress = Progress(quiet)
-    progress(f"{study.kind} study {study.file.name} -> {folder.root}")
-    folder.write_yaml("study.expanded.yaml", {**study.data, "_source": str(study.file),
-                                              "_profile": profile})
-    folder.step_done("study.expanded.yaml")
-    try:
-        results = kind.run(study, folder, progress)
-        provenance["seeds"] = prov.concept_seeds(results)
-        results = {"provenance": provenance, **results}
-        folder.annotate("provenance", provenance)
-        folder.write_json("results.json", results)
-        folder.step_done("results.json")
-        if kind.report is not None:
-            write_report(kind, folder, results)
-            folder.step_done("report")
-    except KeyboardInterrupt:
-        folder.finish("interrupted", "interrupted by the user (Ctrl-C)")
-        raise
-    except Exception as exc:
-        folder.finish("failed", f"{type(exc).__name__}: {exc}")
-        raise
-    folder.finish("finished")
-    progress(f"done: {folder.root}")
-    return folder.root
+    with running(quiet) as progress:  # a study inside a study keeps the outer clock
+        progress(f"{study.kind} study {study.file.name} -> {folder.root}")
+        folder.write_yaml("study.expanded.yaml", {**study.data, "_source": str(study.file),
+                                                  "_profile": profile})
+        folder.step_done("study.expanded.yaml")
+        try:
+            results = kind.run(study, folder, progress)
+            provenance["seeds"] = prov.concept_seeds(results)
+            results = {"provenance": provenance, **results}
+            folder.annotate("provenance", provenance)
+            folder.write_json("results.json", results)
+            folder.step_done("results.json")
+            if kind.report is not None:
+                write_report(kind, folder, results)
+                folder.step_done("report")
+        except KeyboardInterrupt:
+            folder.finish("interrupted", "interrupted by the user (Ctrl-C)")
+            raise
+        except Exception as exc:
+            folder.finish("failed", f"{type(exc).__name__}: {exc}")
+            raise
+        folder.finish("finished")
+        progress(f"done: {folder.root}")
+        return folder.root
 
 
 def report_run(run_dir: str | Path) -> Path:
@@ -290,3 +294,33 @@ def write_study_n2(file: str | Path, out: str | Path, level: int | None = None,
     except ValueError as exc:
         raise StudyError([Problem(str(file), None, "--level", str(exc))]) from None
     return out
+
+
+def write_study_template(kind: str, out: str | Path) -> Path:
+    """Write the commented template of study ``kind`` to ``out`` (see
+    :mod:`mdo_handling.study.template`); it validates and runs as written."""
+    from mdo_handling.study.template import write_template
+
+    return write_template(kind, out)
+
+
+def variable_catalogue() -> dict[str, list[dict[str, Any]]]:
+    """Every design variable (level 1), suspension hardpoint and bushing (level 2) and
+    metric with units, bounds, owner and description (:mod:`mdo_handling.catalogue`)."""
+    from mdo_handling.catalogue import catalogue
+
+    return catalogue()
+
+
+def compare_runs(run_a: str | Path, run_b: str | Path) -> dict[str, Any]:
+    """Side-by-side of two run folders (:func:`mdo_handling.compare.compare_runs`)."""
+    from mdo_handling.compare import compare_runs as _compare
+
+    return _compare(run_a, run_b)
+
+
+def check_study(file: str | Path, profile: str | None = None) -> dict[str, Any]:
+    """OpenMDAO configuration checks of a study's Problem (:mod:`mdo_handling.check`)."""
+    from mdo_handling.check import check_study as _check
+
+    return _check(str(file), profile)

@@ -38,8 +38,13 @@ def _emit(args: argparse.Namespace, payload: dict[str, Any], text: Callable[[], 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
     study = api.validate_study(args.study, args.profile)
-    print(f"{args.study}: valid {study.kind} study (schema_version "
-          f"{study.data['schema_version']})", file=sys.stderr)
+    message = (f"{args.study}: valid {study.kind} study (schema_version "
+               f"{study.data['schema_version']})")
+    print(message, file=sys.stderr)
+    if args.json:
+        _emit(args, {"file": str(study.file), "valid": True, "kind": study.kind,
+                     "schema_version": study.data["schema_version"],
+                     "profile": args.profile}, lambda: message)
     return EXIT_OK
 
 
@@ -116,21 +121,37 @@ def _cmd_market(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _run_summary(run_dir: Path) -> dict[str, Any]:
+    """The ``--json`` object of ``run`` and ``report``: the folder, its state and files."""
+    status = json.loads((run_dir / "status.json").read_text(encoding="utf-8"))
+    files = sorted(str(p.relative_to(run_dir)) for p in run_dir.rglob("*")
+                   if p.is_file() and not p.name.startswith("."))
+    return {"run_dir": str(run_dir), "state": status.get("state"),
+            "provenance": status.get("provenance"), "files": files}
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     out = api.run_study(args.study, args.out, args.profile, args.seed, args.quiet)
-    print(f"run folder: {out}", file=sys.stderr)
+    if not args.quiet:
+        print(f"run folder: {out}", file=sys.stderr)
+    if args.json:
+        _emit(args, _run_summary(Path(out)), str)
     return EXIT_OK
 
 
 def _cmd_n2(args: argparse.Namespace) -> int:
     out = api.write_study_n2(args.study, args.out, args.level, args.profile)
     print(f"wrote {out}", file=sys.stderr)
+    if args.json:
+        _emit(args, {"file": str(out), "level": args.level}, str)
     return EXIT_OK
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
     out = api.report_run(args.run_dir)
     print(f"rebuilt report in {out}", file=sys.stderr)
+    if args.json:
+        _emit(args, _run_summary(Path(out)), str)
     return EXIT_OK
 
 
@@ -190,6 +211,119 @@ def _cmd_step_steer(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+# -- verbs in the FAST-OAD manner: init, variables, compare, check ---------------------------
+def _cmd_init(args: argparse.Namespace) -> int:
+    out = Path(args.out or f"{args.kind}.yaml")
+    if out.exists() and not args.force:
+        raise BadInputError(f"{out} exists; choose another --out or pass --force")
+    path = api.write_study_template(args.kind, out)
+    print(f"wrote {path} (check it: mdo-handling validate {path})", file=sys.stderr)
+    if args.json:
+        _emit(args, {"file": str(path), "kind": args.kind}, str)
+    return EXIT_OK
+
+
+def _cmd_variables(args: argparse.Namespace) -> int:
+    listing = api.variable_catalogue()
+
+    def bound(v: Any) -> Any:
+        if v is None:
+            return ""
+        return ", ".join(f"{c:g}" for c in v) if isinstance(v, list) else float(v)
+
+    def text() -> str:
+        blocks = []
+        for key, title in (("variables", "Level 1: subsystem variables (Tables 10, 22)"),
+                           ("components", "Level 2: suspension hardpoints and bushings"),
+                           ("metrics", "Metrics (Table 4)")):
+            rows = [[e["name"], e["owner"], e["axle"] or "", e["units"],
+                     bound(e["default"]) if isinstance(e["default"], list | int | float)
+                     and not isinstance(e["default"], bool) else e["default"],
+                     bound(e["lower"]), bound(e["upper"]), e["description"][:60]]
+                    for e in listing[key]]
+            blocks.append(f"{title} ({len(rows)})\n" + text_table(
+                ["name", "owner", "axle", "units", "default", "lower", "upper",
+                 "description"], rows, 4))
+        return "\n\n".join(blocks)
+
+    _emit(args, listing, text)
+    return EXIT_OK
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from mdo_handling.compare import comparison_markdown
+
+    comparison = api.compare_runs(args.run_a, args.run_b)
+    for w in comparison["warnings"]:
+        print(f"warning: {w}", file=sys.stderr)
+    if args.out:
+        from mdo_handling.runfolder import write_atomic
+
+        write_atomic(Path(args.out), comparison_markdown(comparison))
+        print(f"wrote {args.out}", file=sys.stderr)
+
+    def text() -> str:
+        rows = [[r["design"], r["section"], r["name"], r["units"],
+                 "n/a" if r["a"] is None else r["a"], "n/a" if r["b"] is None else r["b"],
+                 "n/a" if r["change_percent"] is None else r["change_percent"]]
+                for r in comparison["rows"]]
+        return text_table(["design", "section", "name", "units", "A", "B", "% B vs A"],
+                          rows, 4)
+
+    _emit(args, comparison, text)
+    return EXIT_OK
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    report = api.check_study(args.study, args.profile)
+
+    def text() -> str:
+        if report["model"] is None:
+            return f"{report['study']}: a {report['kind']} study builds no OpenMDAO model"
+        head = (f"{report['study']}: {report['model']}; checks {', '.join(report['checks'])}"
+                f"; {report['counts'] or 'no findings'}")
+        rows = [[f["level"], f["where"], f["message"].strip()] for f in report["findings"]]
+        return head + ("\n" + text_table(["level", "study name", "message"], rows)
+                       if rows else "")
+
+    _emit(args, report, text)
+    return EXIT_OK
+
+
+def _add_json(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def _add_new_verbs(sub: Any) -> None:
+    """The verbs init, variables, compare and check."""
+    from mdo_handling.study import KINDS, ensure_builtin_kinds
+
+    ensure_builtin_kinds()
+    p = sub.add_parser("init", help="write a commented study template of a kind")
+    p.add_argument("kind", choices=sorted(KINDS), help="study kind")
+    p.add_argument("--out", help="file to write (default: <kind>.yaml)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    _add_json(p)
+    p.set_defaults(func=_cmd_init)
+
+    p = sub.add_parser("variables", help="list the design variables, components and metrics")
+    _add_json(p)
+    p.set_defaults(func=_cmd_variables)
+
+    p = sub.add_parser("compare", help="side-by-side of two run folders")
+    p.add_argument("run_a", help="a finished run folder (A)")
+    p.add_argument("run_b", help="a finished run folder (B)")
+    p.add_argument("--out", help="also write the comparison as Markdown to this file")
+    _add_json(p)
+    p.set_defaults(func=_cmd_compare)
+
+    p = sub.add_parser("check", help="OpenMDAO configuration checks of a study's problem")
+    p.add_argument("study", help="study YAML file")
+    p.add_argument("--profile", help="apply a named profile of the study first")
+    _add_json(p)
+    p.set_defaults(func=_cmd_check)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``mdo-handling``."""
     parser = argparse.ArgumentParser(
@@ -208,10 +342,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--profile", help="apply a named profile of the study (e.g. fast)")
     p.add_argument("--seed", type=int, help="override the study's seed")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
+    _add_json(p)
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("report", help="rebuild tables, figures and report.md of a run folder")
     p.add_argument("run_dir", help="a finished run folder")
+    _add_json(p)
     p.set_defaults(func=_cmd_report)
 
     p = sub.add_parser("n2", help="write the N2 diagram of a study's ATC model (HTML)")
@@ -219,11 +355,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="HTML file to write")
     p.add_argument("--level", type=int, help="open zoomed on this ATC level (1 or 2)")
     p.add_argument("--profile", help="apply a named profile of the study first")
+    _add_json(p)
     p.set_defaults(func=_cmd_n2)
 
     p = sub.add_parser("validate", help="check a study file without running it")
     p.add_argument("study", help="study YAML file")
     p.add_argument("--profile", help="apply a named profile of the study first")
+    _add_json(p)
     p.set_defaults(func=_cmd_validate)
 
     p = sub.add_parser("schema", help="print the study-file JSON Schema (editor completion)")
@@ -256,13 +394,17 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override a vehicle, subsystem or scenario value (file units)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_step_steer)
+    _add_new_verbs(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; return the exit code."""
+    from mdo_handling.provenance import set_command_line
+
     parser = build_parser()
     args = parser.parse_args(argv)
+    set_command_line(["mdo-handling", *(sys.argv[1:] if argv is None else argv)])
     if not args.reports:
         os.environ["OPENMDAO_REPORTS"] = "0"
     if not getattr(args, "func", None):

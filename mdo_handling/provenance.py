@@ -24,6 +24,15 @@ from typing import Any
 
 from mdo_handling import __version__
 
+COMMAND_LINE: list[str] = []
+"""The command line of the run, set by the CLI (:func:`set_command_line`); ``sys.argv``
+when empty (a run from Python)."""
+
+
+def set_command_line(argv: Sequence[str]) -> None:
+    """Record the command line that :func:`collect` writes (``mdo-handling`` and its args)."""
+    COMMAND_LINE[:] = list(argv)
+
 
 def git_commit(where: str | Path | None = None) -> str | None:
     """Return the commit (with ``-dirty`` when the tree has changes) of the source checkout.
@@ -57,6 +66,10 @@ def _walk_reductions(base: Any, applied: Any, path: str, out: list[dict[str, Any
         return
     if isinstance(base, bool) or isinstance(applied, bool):
         return
+    if path.endswith(".profile") and isinstance(applied, str) and applied and applied != base:
+        # a sub-study run with a profile (bandwidth): its own budget is lowered
+        out.append({"key": path, "study": base or "(none)", "run": applied})
+        return
     if isinstance(base, int | float) and isinstance(applied, int | float):
         if applied < base:
             out.append({"key": path, "study": base, "run": applied})
@@ -70,7 +83,8 @@ def budget_reductions(full: Mapping[str, Any], applied: Mapping[str, Any]
     """Return every budget that ``applied`` (the study with a profile) lowers from ``full``.
 
     A budget is lowered when a number is smaller (generations, population, samples,
-    iterations) or a list shorter (brands, weight sets, variables). Each entry is
+    iterations), a list shorter (brands, weight sets, variables) or a sub-study is run with
+    a profile of its own (a ``profile`` key, as in bandwidth). Each entry is
     ``{"key": dotted.path, "study": full value, "run": value run}``.
     """
     out: list[dict[str, Any]] = []
@@ -99,7 +113,7 @@ def collect(study: Any, profile: str | None, seeds: Mapping[str, int] | None = N
     if profile is not None:
         full = load_study(study.file)
         reductions = budget_reductions(full.data, study.data)
-    argv = list(sys.argv if argv is None else argv)
+    argv = list(argv if argv is not None else COMMAND_LINE or sys.argv)
     return {
         "tool": "mdo-handling",
         "version": __version__,

@@ -33,6 +33,7 @@ from mdo_handling.ga.evaluation import ModelEvaluator
 from mdo_handling.ga.layout import GenomeLayout
 from mdo_handling.ga.polish import polish
 from mdo_handling.ga.results import GAResult, first_front, write_run_folder
+from mdo_handling.progress import report_generation
 
 EQUALITY_TOL = 1.0e-4
 """Equality constraints within this distance count as satisfied (pymoo's ``cv_eq`` eps)."""
@@ -245,6 +246,7 @@ class GADriver(Driver):
         }
 
     def _progress(self, s: dict):
+        report_generation(s, self.options["max_gen"])  # the run's live line (progress.py)
         if not self.options["disp"]:
             return
         best = s["best"] if isinstance(s["best"], float) else np.asarray(s["best"])
