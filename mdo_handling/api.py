@@ -256,15 +256,18 @@ def write_report(kind: Any, folder: Any, results: dict[str, Any]) -> None:
     """Write a kind's tables, figures and ``report.md``, opened by the provenance header.
 
     The header (:func:`mdo_handling.provenance.header_markdown`) carries the budget banner
-    of a budget-limited run; runs written before provenance existed get none.
+    of a budget-limited run; runs written before provenance existed get none. The same
+    content is written as the self-contained ``report.html``.
     """
     from mdo_handling import provenance as prov
+    from mdo_handling.reporting.html import write_report_html
 
     kind.report(folder, results)
     report_md = folder.path("report.md")
     if "provenance" in results and report_md.is_file():
         text = report_md.read_text(encoding="utf-8")
         folder.write_text("report.md", prov.stamp_report(text, results["provenance"]))
+    write_report_html(folder)
 
 
 def write_study_n2(file: str | Path, out: str | Path, level: int | None = None,

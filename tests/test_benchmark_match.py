@@ -162,9 +162,10 @@ def _rows(path: Path) -> list[dict[str, str]]:
 
 
 @pytest.mark.slow
-def test_fast_profile_through_the_cli(tmp_path):
-    out = tmp_path / "bm"
-    assert main(["run", str(STUDY), "--profile", "fast", "--out", str(out), "-q"]) == 0
+def test_fast_profile_through_the_cli(fast_run):
+    run = fast_run("benchmark_match")  # the session's CLI run of the fast profile
+    assert run.exit_code == 0, run.stderr
+    out = run.folder
     status = json.loads((out / "status.json").read_text())
     assert status["state"] == "finished"
     res = json.loads((out / "results.json").read_text())
@@ -188,7 +189,7 @@ def test_fast_profile_through_the_cli(tmp_path):
     front = _rows(out / "tables" / "bushings_front.csv")
     rear = _rows(out / "tables" / "bushings_rear.csv")
     assert [r["link"] for r in front][-1] == "tie_rod" and len(front) == len(rear) == 5
-    assert float(front[-1]["optimized (N/mm)"]) == 1e9
+    assert front[-1]["optimized (N/mm)"] == "rigid"  # the 1e9 N/mm tie rod
     for name in ("tire_cornering_stiffness", "atc_convergence",
                  "front_double_wishbone_geometry", "front_double_wishbone_bump_curves",
                  "front_double_wishbone_bushings", "rear_five_link_geometry",

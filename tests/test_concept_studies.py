@@ -33,12 +33,11 @@ FIGURES = ("attribute_spider", "attribute_chart", "steering_variables",
 
 
 @pytest.fixture(scope="module")
-def bandwidth_run(tmp_path_factory):
-    """The shipped bandwidth study, fast profile, through the CLI."""
-    out = tmp_path_factory.mktemp("runs") / "bandwidth"
-    assert main(["run", str(STUDIES / "bandwidth.yaml"), "--profile", "fast", "--out",
-                 str(out), "-q"]) == 0
-    return out
+def bandwidth_run(fast_run):
+    """The shipped bandwidth study, fast profile, through the CLI (the session's run)."""
+    run = fast_run("bandwidth")
+    assert run.exit_code == 0, run.stderr
+    return run.folder
 
 
 def _results(folder: Path) -> dict:

@@ -23,17 +23,17 @@ def _tables(*stems):
 
 
 @pytest.fixture(scope="module")
-def doe_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("doe") / "run"
-    assert main(["run", str(DOE), "--out", str(out), "--profile", "fast", "-q"]) == 0
-    return out
+def doe_run(fast_run):
+    run = fast_run("doe_sensitivity")  # the session's CLI run of the fast profile
+    assert run.exit_code == 0, run.stderr
+    return run.folder
 
 
 @pytest.fixture(scope="module")
-def pareto_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("pareto") / "run"
-    assert main(["run", str(PARETO), "--out", str(out), "--profile", "fast", "-q"]) == 0
-    return out
+def pareto_run(fast_run):
+    run = fast_run("pareto_selection")
+    assert run.exit_code == 0, run.stderr
+    return run.folder
 
 
 def test_doe_fast_profile_writes_every_table_and_figure(doe_run):
