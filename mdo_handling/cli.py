@@ -405,7 +405,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     set_command_line(["mdo-handling", *(sys.argv[1:] if argv is None else argv)])
-    if not args.reports:
+    if args.reports:
+        from mdo_handling.om_reports import enable
+
+        enable()
+    else:
         os.environ["OPENMDAO_REPORTS"] = "0"
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)

@@ -19,6 +19,7 @@ from components.brand_scoring import ATTRIBUTES, BrandScoringComp, goal_deviatio
 from components.vehicle_metrics.components import VehicleMetricsGroup
 from components.vehicle_metrics.parameters import ALL_INPUTS
 from mdo_handling.ga import GADriver
+from mdo_handling.om_reports import problem_reports
 from mdo_handling.population import bounds
 from mdo_handling.variables import variable
 
@@ -78,7 +79,7 @@ def build_problem(
     if mode not in OBJECTIVE_MODES:
         raise ValueError(f"objective mode {mode!r}; allowed: {', '.join(OBJECTIVE_MODES)}")
     n = pop_size
-    prob = om.Problem(reports=False)
+    prob = om.Problem(reports=problem_reports())
     model = prob.model
     ivc = om.IndepVarComp()
     box = bounds(names, "optimization")

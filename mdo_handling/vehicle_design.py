@@ -64,6 +64,7 @@ from mdo_handling.atc import (
     Variable,
 )
 from mdo_handling.atc import settings as atc_settings
+from mdo_handling.om_reports import problem_reports
 from mdo_handling.study import StudyError
 from mdo_handling.study import schema as s
 from mdo_handling.study.design_section import (
@@ -417,7 +418,7 @@ class VehicleDesignSetup:
         spec = self._vehicle_spec({}, {n: _units(n) for n in names})
         if not scored:
             spec.scored = self.metrics_scored_all
-        prob = om.Problem(reports=False)
+        prob = om.Problem(reports=problem_reports())
         prob.model.add_subsystem("vehicle", VehicleElementGroup(spec=spec, vec_size=1))
         with _quiet_unitless():
             prob.setup()
@@ -448,7 +449,7 @@ class VehicleDesignSetup:
             The axle's element specifications (default: those of the hierarchy).
         """
         specs = self.axle_specs[axle] if specs is None else specs
-        prob = om.Problem(reports=False)
+        prob = om.Problem(reports=problem_reports())
         prob.model.add_subsystem("kin", KinematicsElementGroup(spec=specs["kinematics"]))
         prob.model.add_subsystem("comp", ComplianceElementGroup(spec=specs["compliance"]))
         prob.setup()
@@ -504,7 +505,8 @@ class VehicleDesignSetup:
             el.name: sub for el in self.hierarchy.elements if el.level == 2}
         driver.options["run_folder"] = None if folder is None else str(folder.root)
         driver.progress_callback = progress
-        prob = om.Problem(ATCModel(hierarchy=self.hierarchy), driver=driver, reports=False)
+        prob = om.Problem(ATCModel(hierarchy=self.hierarchy), driver=driver,
+                          reports=problem_reports())
         if folder is not None:
             driver.add_recorder(om.SqliteRecorder(str(folder.path("cases.sql"))))
         with _quiet_unitless():

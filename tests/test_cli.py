@@ -48,3 +48,18 @@ def test_bad_input_exit_code_2(capsys, tmp_path):
     assert "cannot read file" in capsys.readouterr().err
     assert main(["market", MARKET, "--brand", "Mazda"]) == 2
     assert "unknown brand(s) Mazda" in capsys.readouterr().err
+
+
+def test_reports_flag_turns_openmdao_reports_on(tmp_path, monkeypatch, capsys):
+    from mdo_handling import om_reports
+
+    monkeypatch.setenv(om_reports.ENV, "0")  # both restored after the test
+    monkeypatch.setenv("OPENMDAO_REPORTS", "0")
+    monkeypatch.chdir(tmp_path)
+    vehicle = str(Path(__file__).resolve().parents[1] / "studies" / "vehicles"
+                  / "rwd_coupe_reference.yaml")
+    assert main(["metrics", vehicle, "--json"]) == 0
+    assert not list(tmp_path.rglob("n2.html"))  # off by default
+    assert main(["--reports", "metrics", vehicle, "--json"]) == 0
+    assert list(tmp_path.rglob("reports/n2.html"))  # OpenMDAO's own N2 report
+    capsys.readouterr()

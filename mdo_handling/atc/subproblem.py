@@ -25,6 +25,7 @@ from openmdao.core.driver import Driver
 from mdo_handling.atc.hierarchy import Element, Hierarchy
 from mdo_handling.atc.model import ElementGroup
 from mdo_handling.atc.penalty import ALPenaltyComp
+from mdo_handling.om_reports import problem_reports
 
 
 @dataclass
@@ -92,7 +93,7 @@ class ElementSubproblem:
                                  upper=con.upper, equals=con.equals, units=con.units)
         model.add_objective("atc.objective")
 
-        self.problem = om.Problem(model, driver=driver, reports=False)
+        self.problem = om.Problem(model, driver=driver, reports=problem_reports())
         self.problem.setup()
         self.problem.final_setup()
         self.penalty = model.atc
