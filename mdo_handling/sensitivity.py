@@ -98,5 +98,36 @@ def sobol_sensitivity(
     bounds = np.asarray(bounds, dtype=float)
     dists = [stats.uniform(loc=lo, scale=hi - lo) for lo, hi in bounds]
     res = stats.sobol_indices(func=func, n=n, dists=dists, rng=np.random.default_rng(seed))
-    return {"first_order": np.atleast_2d(res.first_order),
-            "total_order": np.atleast_2d(res.total_order)}
+    out = {"first_order": np.atleast_2d(res.first_order),
+           "total_order": np.atleast_2d(res.total_order)}
+    out.update(sobol_confidence(res, seed))
+    return out
+
+
+def sobol_confidence(result: Any, seed: int, level: float = 0.95,
+                     n_resamples: int = 999) -> dict[str, np.ndarray]:
+    """Bootstrap confidence intervals of Sobol' indices (``SobolResult.bootstrap``).
+
+    SciPy resamples the stored evaluations (no new model runs) and returns BCa intervals.
+    A metric that is constant over the sample has a degenerate bootstrap distribution, for
+    which SciPy warns and gives NaN; those NaNs stay (the indices of such a metric are
+    dropped by the report anyway) and the warnings are not passed on.
+
+    Returns
+    -------
+    dict
+        ``first_order_low``, ``first_order_high``, ``total_order_low``,
+        ``total_order_high``, each ``(s, k)``.
+    """
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        warnings.simplefilter("ignore", getattr(stats, "DegenerateDataWarning", UserWarning))
+        boot = result.bootstrap(confidence_level=level, n_resamples=n_resamples)
+    out = {}
+    for order in ("first_order", "total_order"):
+        ci = getattr(boot, order).confidence_interval
+        out[f"{order}_low"] = np.atleast_2d(ci.low)
+        out[f"{order}_high"] = np.atleast_2d(ci.high)
+    return out

@@ -12,7 +12,7 @@ from mdo_handling.study import KINDS
 
 STUDY = Path(__file__).resolve().parents[1] / "studies" / "market_targets.yaml"
 EXPECTED = [
-    "figures/targets_spider.png", "report.md", "results.json", "status.json",
+    "figures/targets_spider.png", "report.html", "report.md", "results.json", "status.json",
     "study.expanded.yaml", "tables/desired_targets.csv", "tables/desired_targets.md",
     "tables/dna_weights.csv", "tables/dna_weights.md", "tables/percent_difference.csv",
     "tables/percent_difference.md",

@@ -38,8 +38,9 @@ def pareto_run(fast_run):
 
 def test_doe_fast_profile_writes_every_table_and_figure(doe_run):
     expected = sorted([
-        "figures/sobol_total.png", "figures/spearman_all.png", "figures/spearman_key.png",
-        "report.md", "results.json", "status.json", "study.expanded.yaml",
+        "figures/sobol_total.png", "figures/sobol_total_ci.png", "figures/spearman_all.png",
+        "figures/spearman_key.png", "report.html", "report.md", "results.json", "status.json",
+        "study.expanded.yaml",
         *_tables("dissertation_findings", "sobol_first_order", "sobol_total_order",
                  "spearman", "strong_pairs"),
     ])
@@ -75,6 +76,9 @@ def test_doe_fast_profile_writes_every_table_and_figure(doe_run):
     others = [v for jj, v in enumerate(so["total_order"][k]) if jj != j]
     assert max(abs(v) for v in others) < 1e-9
     assert all(v is None for v in so["total_order"][ids.index("roll_gain")])
+    # its 95 % bootstrap interval (SobolResult.bootstrap) holds the estimate
+    lo, hi = so["total_order_low"][k][j], so["total_order_high"][k][j]
+    assert lo <= so["total_order"][k][j] <= hi and hi - lo < 0.5
     report = (doe_run / "report.md").read_text()
     assert "## The dissertation's strongest findings" in report
     assert "![key metrics](figures/spearman_key.png)" in report
@@ -122,7 +126,7 @@ def _table5_attributes(K):
 
 def test_pareto_fast_profile_picks_minimize_eq5_over_the_pareto_set(pareto_run):
     expected = sorted([
-        "report.md", "results.json", "status.json", "study.expanded.yaml",
+        "report.html", "report.md", "results.json", "status.json", "study.expanded.yaml",
         *(f"figures/pareto_{m}_{w}.png" for m in ("metrics", "attributes")
           for w in ("metrics", "attributes")),
         *_tables(*(f"{t}_{m}" for t in ("picks", "pick_designs", "pick_metrics", "pareto_set")

@@ -158,3 +158,33 @@ def pareto_scatter(
         fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def index_interval_chart(rows: Sequence[Sequence], title: str):
+    """Each metric's largest total Sobol' index with its confidence interval.
+
+    Parameters
+    ----------
+    rows : sequence
+        ``[metric, variable, index, low, high]`` (``low``/``high`` may be "n/a").
+    title : str
+        Figure title.
+    """
+    fig, ax = plt.subplots(figsize=(7.5, max(3.0, 0.32 * len(rows) + 1.2)))
+    y = np.arange(len(rows))
+    value = np.array([float(r[2]) for r in rows])
+    lo = np.array([float(r[3]) if r[3] != "n/a" else v for r, v in zip(rows, value,
+                                                                        strict=True)])
+    hi = np.array([float(r[4]) if r[4] != "n/a" else v for r, v in zip(rows, value,
+                                                                        strict=True)])
+    ax.errorbar(value, y, xerr=[np.maximum(value - lo, 0), np.maximum(hi - value, 0)],
+                fmt="o", color="tab:blue", ecolor="0.4", capsize=3)
+    ax.axvline(1.0, color="0.5", ls="--", lw=0.8)
+    ax.set_yticks(y)
+    ax.set_yticklabels([f"{r[0]} <- {r[1]}" for r in rows], fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlabel("total Sobol' index (95 % bootstrap confidence interval)")
+    ax.set_title(title)
+    ax.grid(True, axis="x", alpha=0.3)
+    fig.tight_layout()
+    return fig

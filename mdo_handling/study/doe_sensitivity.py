@@ -172,6 +172,9 @@ def run(study, folder, progress) -> dict[str, Any]:
             "seconds": time.perf_counter() - t1,
             "first_order": _clean(idx["first_order"], varies),
             "total_order": _clean(idx["total_order"], varies),
+            "confidence_level": 0.95,
+            **{k: _clean(idx[k], varies) for k in ("first_order_low", "first_order_high",
+                                                   "total_order_low", "total_order_high")},
         }
         results["findings_sobol"] = _steering_ratio_share(results, names, ids)
     return results
@@ -205,7 +208,11 @@ def _steering_ratio_share(results: dict[str, Any], names: list[str], ids: list[s
 
 def report(folder, results: dict[str, Any]) -> None:
     """Write the correlation tables and heatmaps, the Sobol' tables and ``report.md``."""
-    from mdo_handling.reporting.study_figures import correlation_heatmap, index_heatmap
+    from mdo_handling.reporting.study_figures import (
+        correlation_heatmap,
+        index_heatmap,
+        index_interval_chart,
+    )
     from mdo_handling.reporting.tables import markdown_table
 
     ids = results["metrics"]
@@ -267,21 +274,36 @@ def report(folder, results: dict[str, Any]) -> None:
             if np.all(~np.isfinite(total[i])):
                 continue
             j = int(np.nanargmax(total[i]))
-            top.append([m, names[j], float(total[i, j])])
+            top.append([m, names[j], float(total[i, j]), *_interval(so, i, j)])
         lines += [
             "\n## Sobol' indices (beyond the dissertation)\n",
             f"Saltelli (2010) estimator of `scipy.stats.sobol_indices`, base sample "
             f"{so['base_samples']}, {so['designs']} designs in {so['seconds']:.1f} s "
             f"(infeasible: {so['infeasible']}, entered at the DOE mean). Most influential "
-            "variable of each metric (total index):\n",
-            markdown_table(["metric", "variable", "total_index"], top, 3),
+            "variable of each metric (total index, with its 95 % bootstrap confidence "
+            "interval from `SobolResult.bootstrap`, 999 resamples of the same evaluations; "
+            "an estimate above 1 is estimator noise when its interval reaches below 1):\n",
+            markdown_table(["metric", "variable", "total_index (-)", "95 % CI low (-)",
+                            "95 % CI high (-)"], top, 3),
             "\n![Sobol total indices](figures/sobol_total.png)\n",
+            "\n![Sobol total indices with confidence intervals](figures/sobol_total_ci.png)\n",
         ]
+        if top:
+            folder.write_figure("sobol_total_ci", index_interval_chart(
+                top, "Largest total Sobol' index of each metric"))
         share = results.get("findings_sobol") or {}
         if share:
             lines.append("Total index of the steering ratio: " + ", ".join(
                 f"{m} {v:.2f}" for m, v in share.items() if v is not None) + ".\n")
     folder.write_text("report.md", "\n".join(lines))
+
+
+def _interval(sobol: dict[str, Any], i: int, j: int) -> list[float | str]:
+    """The total index's confidence interval of metric ``i``, variable ``j`` (or n/a)."""
+    lows, highs = sobol.get("total_order_low"), sobol.get("total_order_high")
+    if lows is None or lows[i][j] is None or highs[i][j] is None:
+        return ["n/a", "n/a"]
+    return [float(lows[i][j]), float(highs[i][j])]
 
 
 def _reading(results: dict[str, Any]) -> str:
