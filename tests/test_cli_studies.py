@@ -95,6 +95,21 @@ def test_every_units_column_is_filled_with_one_unitless_spelling(fast_run, name)
                    if s.startswith(("pick_designs_", "pick_metrics_")))
 
 
+def test_ga_generations_in_the_recorder(fast_run):
+    import openmdao.api as om
+
+    folder = fast_run("pareto_selection").folder
+    results = json.loads((folder / "results.json").read_text())
+    for mode, res in results["modes"].items():
+        reader = om.CaseReader(str(folder / f"cases_{mode}.sql"))
+        cases = [reader.get_case(c) for c in reader.list_cases("driver", out_stream=None)]
+        summaries = [json.loads(c.msg) for c in cases]
+        generations = [s["generation"] for s in summaries if not s.get("final")]
+        assert generations == list(range(1, res["ga"]["generations"] + 1))
+        assert summaries[-1]["final"] and all("best" in s for s in summaries)
+        assert all(s["pop_size"] == results["ga"]["pop_size"] for s in summaries[:-1])
+
+
 def test_one_colour_per_concept_in_the_figures_of_a_real_run(fast_run):
     import matplotlib.colors as mcolors
     import matplotlib.pyplot as plt

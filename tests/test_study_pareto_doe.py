@@ -127,6 +127,7 @@ def _table5_attributes(K):
 def test_pareto_fast_profile_picks_minimize_eq5_over_the_pareto_set(pareto_run):
     expected = sorted([
         "report.html", "report.md", "results.json", "status.json", "study.expanded.yaml",
+        "cases_metrics.sql", "cases_attributes.sql",
         *(f"figures/pareto_{m}_{w}.png" for m in ("metrics", "attributes")
           for w in ("metrics", "attributes")),
         *_tables(*(f"{t}_{m}" for t in ("picks", "pick_designs", "pick_metrics", "pareto_set")

@@ -59,6 +59,8 @@ SECTION = s.section(
 
 def run(study, folder, progress) -> dict[str, Any]:
     """Run the GA for each objective set and pick one Pareto design per brand."""
+    import openmdao.api as om
+
     from components.brand_scoring import attributes
     from mdo_handling.api import metric_definitions
     from mdo_handling.ga import run_ga
@@ -106,7 +108,11 @@ def run(study, folder, progress) -> dict[str, Any]:
         t0 = time.perf_counter()
         prob = build_problem(base, names, metrics, reference, mode, sec["ga"]["pop_size"],
                              max_gen=sec["ga"]["max_gen"])
+        # one recorder case per generation (the GA's best member; the population summary
+        # as the case's msg), so om.CaseReader shows the whole GA run
+        prob.driver.add_recorder(om.SqliteRecorder(str(folder.path(f"cases_{mode}.sql"))))
         ga = run_ga(prob, seed=study.seed)
+        prob.cleanup()
         # the GA's Pareto set: the whole first front of the final population, catalogue
         # units (build_problem's design variables carry no driver scaling)
         X = np.column_stack([ga.pareto_designs[n] for n in names])
@@ -209,7 +215,9 @@ def report(folder, results: dict[str, Any]) -> None:
             f"\n## Objectives: {mode}\n",
             f"{ga['algorithm']}, {ga['generations']} generations, {ga['evaluations']} "
             f"evaluations in {ga['seconds']:.1f} s ({ga['stop_reason']}); "
-            f"{res['pareto_size']} feasible non-dominated designs in the final population.\n",
+            f"{res['pareto_size']} feasible non-dominated designs in the final population; "
+            f"`cases_{mode}.sql` holds one recorder case per generation (the best member, "
+            "the population summary as the case's message).\n",
             markdown_table(headers, rows, 4),
             shared_picks_note({b: p["index"] for b, p in picks.items()}),
             f"\n![attributes](figures/pareto_{mode}_attributes.png)\n",
