@@ -294,6 +294,15 @@ def _add_json(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
+def _study_verb(sub: Any, name: str, help_text: str, func: Callable[..., int]) -> None:
+    """A verb on one study file with ``--profile`` and ``--json`` (validate, check)."""
+    p = sub.add_parser(name, help=help_text)
+    p.add_argument("study", help="study YAML file")
+    p.add_argument("--profile", help="apply a named profile of the study first")
+    _add_json(p)
+    p.set_defaults(func=func)
+
+
 def _add_new_verbs(sub: Any) -> None:
     """The verbs init, variables, compare and check."""
     from mdo_handling.study import KINDS, ensure_builtin_kinds
@@ -317,11 +326,7 @@ def _add_new_verbs(sub: Any) -> None:
     _add_json(p)
     p.set_defaults(func=_cmd_compare)
 
-    p = sub.add_parser("check", help="OpenMDAO configuration checks of a study's problem")
-    p.add_argument("study", help="study YAML file")
-    p.add_argument("--profile", help="apply a named profile of the study first")
-    _add_json(p)
-    p.set_defaults(func=_cmd_check)
+    _study_verb(sub, "check", "OpenMDAO configuration checks of a study's problem", _cmd_check)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -358,11 +363,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_json(p)
     p.set_defaults(func=_cmd_n2)
 
-    p = sub.add_parser("validate", help="check a study file without running it")
-    p.add_argument("study", help="study YAML file")
-    p.add_argument("--profile", help="apply a named profile of the study first")
-    _add_json(p)
-    p.set_defaults(func=_cmd_validate)
+    _study_verb(sub, "validate", "check a study file without running it", _cmd_validate)
 
     p = sub.add_parser("schema", help="print the study-file JSON Schema (editor completion)")
     p.add_argument("--out", help="write to this file instead of stdout")
