@@ -71,7 +71,8 @@ def test_fast_run_is_quiet_and_carries_its_provenance(fast_run, name):
         found = json.loads((run.folder / "findings.json").read_text())
         assert found and not any(f["judged"] for f in found)
         assert "| yes |" not in report.split("## Findings")[1].split("\n## ")[0]
-    assert "/work/" not in report and str(ROOT) not in report  # no machine paths
+    body = report.replace(prov["command_line"], "")  # the command line is as typed
+    assert str(ROOT) not in body  # no machine paths in the report itself
     assert (run.folder / "report.html").is_file()
 
 

@@ -100,7 +100,9 @@ def run(study, folder, progress) -> dict[str, Any]:
 
 def report(folder, results: dict[str, Any]) -> None:
     """Write the bandwidth tables, Figures 35-36 and ``report.md``."""
+    from mdo_handling.provenance import budget_limited
     from mdo_handling.reporting.figures import attribute_spider
+    from mdo_handling.reporting.palette import concept_palette
     from mdo_handling.reporting.tables import markdown_table
 
     lines = ["# Vehicle handling bandwidth (case study 3)\n",
@@ -119,15 +121,21 @@ def report(folder, results: dict[str, Any]) -> None:
         series = {"reference": d["reference_attributes"]}
         series.update({n: c["final"]["attributes"] for n, c in d["concepts"].items()})
         folder.write_figure(f"{name}_bandwidth", attribute_spider(
-            series, title=title, band=(b["min"], b["max"])))
+            series, title=title, band=(b["min"], b["max"]),
+            colours=concept_palette(list(d["concepts"])),
+            relative_to=d["reference_attributes"]))
         not_conv = [n for n, c in d["concepts"].items() if not c["converged"]]
-        lines += [f"\n## {title}\n", f"Concepts from `{d['source']}`"
+        source = Path(d["source"])
+        shown = (source.relative_to(folder.root) if source.is_relative_to(folder.root)
+                 else Path(source.parent.name) / source.name)
+        lines += [f"\n## {title}\n", f"Concepts from `{shown}`"
                   + (f"; not converged: {', '.join(not_conv)}" if not_conv else "") + ".\n",
                   markdown_table(headers, rows, 3),
                   f"\n![{name} bandwidth](figures/{name}_bandwidth.png)\n"]
     if set(widths) == set(DIAGRAMS):
         wider = [a for a in ATTRIBUTES if widths["aftermarket"][a] > widths["oem"][a]]
-        lines += ["\n## Reading\n",
+        lines += ["\n## Reading" + (" (not judged: budget-limited run)" if
+                                     budget_limited(results) else "") + "\n",
                   "The dissertation expects the aftermarket band to be wider than the OEM band "
                   "(OEMs keep the attributes balanced, aftermarket set-ups push one). Here the "
                   f"aftermarket band is wider in {len(wider)} of {len(ATTRIBUTES)} attributes"

@@ -10,6 +10,7 @@ each metric with respect to each design variable. See ``docs/study_pareto_doe.md
 from __future__ import annotations
 
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -240,7 +241,7 @@ def report(folder, results: dict[str, Any]) -> None:
         "# DOE sensitivity of the handling metrics (case study 6)\n",
         f"{results['samples']} scrambled Sobol' designs (seed {results['seed']}) of "
         f"{len(results['variables'])} subsystem variables over their Table 25 ranges; "
-        f"vehicle `{results['vehicle']}`. Infeasible designs: {results['infeasible']}"
+        f"vehicle `{Path(results['vehicle']).name}`. Infeasible designs: {results['infeasible']}"
         + (f" ({results['infeasible_reasons']})" if results["infeasible_reasons"] else "")
         + f". Evaluation: {t['doe_seconds']:.1f} s ({t['designs_per_second']:.0f} designs/s, "
         f"all metrics, vectorized batches, {t.get('workers', 1)} process(es)).\n",

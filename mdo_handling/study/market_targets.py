@@ -7,6 +7,7 @@ attribute targets and DNA weights.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from mdo_handling.study import schema as s
@@ -54,7 +55,7 @@ def report(folder, results: dict[str, Any]) -> None:
     }
     sections = [
         "# Brand targets from market research\n",
-        f"Market data: `{results['market_file']}`; reference brand "
+        f"Market data: `{Path(results['market_file']).name}`; reference brand "
         f"**{results['reference_brand']}**.\n",
         "## Reference vehicle attributes (Eq. 2)\n",
         markdown_table(["", *ATTRS],
