@@ -135,18 +135,20 @@ def _chromium() -> str:
     return exe
 
 
-def test_html_report_in_headless_chromium(fast_run, tmp_path):
-    folder = fast_run("brand_concepts").folder
+@pytest.mark.parametrize("name", ["pareto_selection", "brand_concepts"])
+def test_html_report_in_headless_chromium(fast_run, tmp_path, name):
+    folder = fast_run(name).folder
     page = folder / "report.html"
     html = page.read_text()
-    assert "src=\"figures/" not in html and html.count("data:image/png;base64,") >= 9
+    report = (folder / "report.md").read_text()
+    assert "src=\"figures/" not in html  # self-contained: every figure embedded
+    assert html.count("data:image/png;base64,") == report.count("](figures/") >= 4
     flags = ["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars"]
     dom = subprocess.run([_chromium(), *flags, "--virtual-time-budget=5000", "--dump-dom",
                           page.as_uri()], capture_output=True, text=True, timeout=180).stdout
     figures = int(re.search(r'data-figures="(\d+)"', dom).group(1))
     decoded = int(re.search(r'data-figures-decoded="(\d+)"', dom).group(1))
     assert figures == decoded == html.count("<img")  # every embedded figure decodes
-    report = (folder / "report.md").read_text()
     for heading in re.findall(r"^## (.+)$", report, flags=re.M):
         assert f">{heading}</h2>" in dom, heading  # every section, and in the contents
         assert f">{heading}</a>" in dom, heading
