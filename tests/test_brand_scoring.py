@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 from openmdao.utils.assert_utils import assert_check_partials
 
 from components.brand_scoring import ATTRIBUTES, BrandScoringComp
+from components.units import declared_units
 from mdo_handling.api import metric_definitions
 
 METRICS = metric_definitions()
@@ -24,9 +25,9 @@ def _problem(n):
 
 def _set(prob, values, targets=None, weights=None, bench=None):
     for k, m in enumerate(METRICS):
-        prob.set_val(m.id, values[:, k], units=m.units)
+        prob.set_val(m.id, values[:, k], units=declared_units(m.units))
         if bench is not None:
-            prob.set_val(f"{m.id}_benchmark", bench[k], units=m.units)
+            prob.set_val(f"{m.id}_benchmark", bench[k], units=declared_units(m.units))
     if targets is not None:
         prob.set_val("attribute_targets", targets)
     if weights is not None:
@@ -138,7 +139,7 @@ def test_reference_of_the_opposite_sign_keeps_table_5_directions():
     prob = _problem(3)
     _set(prob, values)
     for m in METRICS:
-        prob.set_val(f"{m.id}_ref", ref[METRICS.index(m)], units=m.units)
+        prob.set_val(f"{m.id}_ref", ref[METRICS.index(m)], units=declared_units(m.units))
     prob.run_model()
     K = prob.get_val("on_center_torque_lag_normalized")
     np.testing.assert_allclose(K, [1.0, 1.0 + 20.0 / 30.0, 1.0 + 50.0 / 30.0], rtol=1e-12)

@@ -76,9 +76,10 @@ def test_doe_fast_profile_writes_every_table_and_figure(doe_run):
     others = [v for jj, v in enumerate(so["total_order"][k]) if jj != j]
     assert max(abs(v) for v in others) < 1e-9
     assert all(v is None for v in so["total_order"][ids.index("roll_gain")])
-    # its 95 % bootstrap interval (SobolResult.bootstrap) holds the estimate
+    # its 95 % bootstrap interval (SobolResult.bootstrap) holds the estimate and the exact
+    # value 1 (an estimate above 1 is the estimator's noise at 32 base samples)
     lo, hi = so["total_order_low"][k][j], so["total_order_high"][k][j]
-    assert lo <= so["total_order"][k][j] <= hi and hi - lo < 0.5
+    assert lo <= so["total_order"][k][j] <= hi and lo < 1.0 < hi
     report = (doe_run / "report.md").read_text()
     assert "## The dissertation's strongest findings" in report
     assert "![key metrics](figures/spearman_key.png)" in report

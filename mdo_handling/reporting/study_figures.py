@@ -41,8 +41,7 @@ def correlation_heatmap(r: np.ndarray, labels: Sequence[str], threshold: float, 
     size = max(5.0, 0.45 * m + 2.0)
     fig, ax = plt.subplots(figsize=(size + 1.0, size))
     data = np.ma.masked_invalid(np.asarray(r, dtype=float))
-    cmap = plt.get_cmap("RdBu_r").copy()
-    cmap.set_bad("0.85")
+    cmap = plt.get_cmap("RdBu_r").with_extremes(bad="0.85")
     im = ax.imshow(data, cmap=cmap, vmin=-1.0, vmax=1.0)
     for i in range(m):
         for j in range(m):
@@ -71,8 +70,7 @@ def index_heatmap(indices: np.ndarray, rows: Sequence[str], cols: Sequence[str],
     nr, nc = len(rows), len(cols)
     fig, ax = plt.subplots(figsize=(max(6.0, 0.35 * nc + 3.0), max(4.0, 0.35 * nr + 1.5)))
     data = np.ma.masked_invalid(np.clip(np.asarray(indices, dtype=float), 0.0, 1.0))
-    cmap = plt.get_cmap("viridis").copy()
-    cmap.set_bad("0.85")
+    cmap = plt.get_cmap("viridis").with_extremes(bad="0.85")
     im = ax.imshow(data, cmap=cmap, vmin=0.0, vmax=1.0, aspect="auto")
     for i in range(nr):
         for j in range(nc):
