@@ -145,6 +145,7 @@ def grouped_bars(
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.axhline(0.0, color="black", linewidth=0.6)
-    ax.legend(fontsize="small")
+    # outside the axes: never on a bar, and no slow (and warned-about) search for a place
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     return fig
