@@ -20,6 +20,8 @@ __all__ = [
     "StudyError",
     "Vehicle",
     "__version__",
+    "check_study",
+    "compare_runs",
     "default_run_folder",
     "json_schema",
     "list_plugins",
@@ -33,8 +35,10 @@ __all__ = [
     "run_study",
     "step_steer_report",
     "validate_study",
+    "variable_catalogue",
     "vehicle_metrics",
     "write_study_n2",
+    "write_study_template",
 ]
 
 
@@ -95,3 +99,33 @@ def write_study_n2(file: str | Path, out: str | Path, level: int | None = None,
     except ValueError as exc:
         raise StudyError([Problem(str(file), None, "--level", str(exc))]) from None
     return out
+
+
+def write_study_template(kind: str, out: str | Path) -> Path:
+    """Write the commented template of study ``kind`` to ``out`` (see
+    :mod:`mdo_handling.study.template`); it validates and runs as written."""
+    from mdo_handling.study.template import write_template
+
+    return write_template(kind, out)
+
+
+def variable_catalogue() -> dict[str, list[dict[str, Any]]]:
+    """Every design variable (level 1), suspension hardpoint and bushing (level 2) and
+    metric with units, bounds, owner and description (:mod:`mdo_handling.catalogue`)."""
+    from mdo_handling.catalogue import catalogue
+
+    return catalogue()
+
+
+def compare_runs(run_a: str | Path, run_b: str | Path) -> dict[str, Any]:
+    """Side-by-side of two run folders (:func:`mdo_handling.compare.compare_runs`)."""
+    from mdo_handling.compare import compare_runs as _compare
+
+    return _compare(run_a, run_b)
+
+
+def check_study(file: str | Path, profile: str | None = None) -> dict[str, Any]:
+    """OpenMDAO configuration checks of a study's Problem (:mod:`mdo_handling.check`)."""
+    from mdo_handling.check import check_study as _check
+
+    return _check(str(file), profile)

@@ -23,23 +23,24 @@ def _tables(*stems):
 
 
 @pytest.fixture(scope="module")
-def doe_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("doe") / "run"
-    assert main(["run", str(DOE), "--out", str(out), "--profile", "fast", "-q"]) == 0
-    return out
+def doe_run(fast_run):
+    run = fast_run("doe_sensitivity")  # the session's CLI run of the fast profile
+    assert run.exit_code == 0, run.stderr
+    return run.folder
 
 
 @pytest.fixture(scope="module")
-def pareto_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("pareto") / "run"
-    assert main(["run", str(PARETO), "--out", str(out), "--profile", "fast", "-q"]) == 0
-    return out
+def pareto_run(fast_run):
+    run = fast_run("pareto_selection")
+    assert run.exit_code == 0, run.stderr
+    return run.folder
 
 
 def test_doe_fast_profile_writes_every_table_and_figure(doe_run):
     expected = sorted([
-        "figures/sobol_total.png", "figures/spearman_all.png", "figures/spearman_key.png",
-        "report.md", "results.json", "status.json", "study.expanded.yaml",
+        "figures/sobol_total.png", "figures/sobol_total_ci.png", "figures/spearman_all.png",
+        "figures/spearman_key.png", "report.html", "report.md", "results.json", "status.json",
+        "study.expanded.yaml",
         *_tables("dissertation_findings", "sobol_first_order", "sobol_total_order",
                  "spearman", "strong_pairs"),
     ])
@@ -75,6 +76,10 @@ def test_doe_fast_profile_writes_every_table_and_figure(doe_run):
     others = [v for jj, v in enumerate(so["total_order"][k]) if jj != j]
     assert max(abs(v) for v in others) < 1e-9
     assert all(v is None for v in so["total_order"][ids.index("roll_gain")])
+    # its 95 % bootstrap interval (SobolResult.bootstrap) holds the estimate and the exact
+    # value 1 (an estimate above 1 is the estimator's noise at 32 base samples)
+    lo, hi = so["total_order_low"][k][j], so["total_order_high"][k][j]
+    assert lo <= so["total_order"][k][j] <= hi and lo < 1.0 < hi
     report = (doe_run / "report.md").read_text()
     assert "## The dissertation's strongest findings" in report
     assert "![key metrics](figures/spearman_key.png)" in report
@@ -122,7 +127,8 @@ def _table5_attributes(K):
 
 def test_pareto_fast_profile_picks_minimize_eq5_over_the_pareto_set(pareto_run):
     expected = sorted([
-        "report.md", "results.json", "status.json", "study.expanded.yaml",
+        "report.html", "report.md", "results.json", "status.json", "study.expanded.yaml",
+        "cases_metrics.sql", "cases_attributes.sql",
         *(f"figures/pareto_{m}_{w}.png" for m in ("metrics", "attributes")
           for w in ("metrics", "attributes")),
         *_tables(*(f"{t}_{m}" for t in ("picks", "pick_designs", "pick_metrics", "pareto_set")

@@ -23,6 +23,7 @@ from collections.abc import Mapping
 import numpy as np
 import openmdao.api as om
 
+from components.units import declared_units
 from components.vehicle_metrics import feasibility
 from components.vehicle_metrics.metric_values import metric_values, require_finite
 from components.vehicle_metrics.model import (
@@ -241,7 +242,7 @@ class MetricsComp(om.ExplicitComponent):
         rows = np.arange(n)
         self._reads = {}
         for m in self.options["metrics"]:
-            self.add_output(m.id, np.ones(n), units=m.units if m.units != "unitless" else None)
+            self.add_output(m.id, np.ones(n), units=declared_units(m.units))
             self._reads[m.id] = m.responses_read(tuple(self._response_units))
             for name in self._reads[m.id]:
                 self.declare_partials(m.id, f"response:{name}", rows=rows, cols=rows)

@@ -8,6 +8,7 @@ calls down, not up into the API.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 from mdo_handling.schema import Problem, StudyError
 from mdo_handling.study import load_study
@@ -38,7 +39,8 @@ def run_study(
     files behind; ``resume`` continues it, keeping the units it finished
     (:func:`mdo_handling.runfolder.open_run_folder` says what is refused).
     """
-    from mdo_handling.progress import Progress
+    from mdo_handling import provenance as prov
+    from mdo_handling.progress import running
     from mdo_handling.runfolder import open_run_folder
     from mdo_handling.study import KINDS
 
@@ -47,30 +49,53 @@ def run_study(
     if kind.run is None:
         raise StudyError([Problem(str(file), None, "kind",
                                   f"study kind {study.kind!r} cannot be run")])
+    provenance = prov.collect(study, profile)
     expanded = {**study.data, "_source": str(study.file), "_profile": profile}
     folder = open_run_folder(out if out is not None else default_run_folder(file), expanded,
                              resume=resume, force=force)
-    progress = Progress(quiet)
-    try:
-        progress(f"{study.kind} study {study.file.name} -> {folder.root}"
-                 + (" (resuming)" if folder.resuming else ""))
-        folder.write_yaml("study.expanded.yaml", expanded)
-        folder.step_done("study.expanded.yaml")
-        results = kind.run(study, folder, progress)
-        folder.write_json("results.json", results)
-        folder.step_done("results.json")
-        if kind.report is not None:
-            kind.report(folder, results)
-            folder.step_done("report")
-    except KeyboardInterrupt as exc:
-        folder.finish("interrupted", str(exc) or "interrupted by the user (Ctrl-C)")
-        raise
-    except BaseException as exc:
-        folder.finish("failed", f"{type(exc).__name__}: {exc}")
-        raise
-    folder.finish("finished")
-    progress(f"done: {folder.root}")
-    return folder.root
+    folder.annotate("provenance", provenance)
+    with running(quiet) as progress:  # a study inside a study keeps the outer clock
+        try:
+            progress(f"{study.kind} study {study.file.name} -> {folder.root}"
+                     + (" (resuming)" if folder.resuming else ""))
+            folder.write_yaml("study.expanded.yaml", expanded)
+            folder.step_done("study.expanded.yaml")
+            results = kind.run(study, folder, progress)
+            provenance["seeds"] = prov.concept_seeds(results)
+            results = {"provenance": provenance, **results}
+            folder.annotate("provenance", provenance)
+            folder.write_json("results.json", results)
+            folder.step_done("results.json")
+            if kind.report is not None:
+                write_report(kind, folder, results)
+                folder.step_done("report")
+        except KeyboardInterrupt as exc:
+            folder.finish("interrupted", str(exc) or "interrupted by the user (Ctrl-C)")
+            raise
+        except BaseException as exc:
+            folder.finish("failed", f"{type(exc).__name__}: {exc}")
+            raise
+        folder.finish("finished")
+        progress(f"done: {folder.root}")
+        return folder.root
+
+
+def write_report(kind: Any, folder: Any, results: dict[str, Any]) -> None:
+    """Write a kind's tables, figures and ``report.md``, opened by the provenance header.
+
+    The header (:func:`mdo_handling.provenance.header_markdown`) carries the budget banner
+    of a budget-limited run; runs written before provenance existed get none. The same
+    content is written as the self-contained ``report.html``.
+    """
+    from mdo_handling import provenance as prov
+    from mdo_handling.reporting.html import write_report_html
+
+    kind.report(folder, results)
+    report_md = folder.path("report.md")
+    if "provenance" in results and report_md.is_file():
+        text = report_md.read_text(encoding="utf-8")
+        folder.write_text("report.md", prov.stamp_report(text, results["provenance"]))
+    write_report_html(folder)
 
 
 def report_run(run_dir: str | Path) -> Path:
@@ -105,7 +130,7 @@ def report_run(run_dir: str | Path) -> Path:
     lock = RunLock(run_dir)  # no run may write into the folder while its report is rebuilt
     lock.acquire()
     try:
-        KINDS[kind_name].report(folder, results_data)
+        write_report(KINDS[kind_name], folder, results_data)
     finally:
         lock.release()
     return run_dir
