@@ -249,9 +249,12 @@ def component_moves(result: Mapping[str, Any]) -> dict[str, Any]:
     with its link (rigid links left out) and the largest coefficient change (%) with its
     id, over every redesigned axle.
     """
-    ref = result["reference"]
+    ref = result.get("reference", {})
     hp, bush, coef = (0.0, ""), (0.0, ""), (0.0, "")
-    for axle, lv in result["level2"].items():
+    if not {"hardpoints", "bushings", "component_responses"} <= set(ref):
+        return {"hardpoint_mm": 0.0, "hardpoint": "", "bushing_pct": 0.0, "bushing": "",
+                "coefficient_pct": 0.0, "coefficient": ""}
+    for axle, lv in result.get("level2", {}).items():
         for point, xyz in lv["hardpoints"].items():
             move = float(np.linalg.norm(np.subtract(xyz, ref["hardpoints"][axle][point])))
             hp = max(hp, (move, f"{axle} {point}"))

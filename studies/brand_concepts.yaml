@@ -31,13 +31,27 @@ design:
     max_generations: 40
     stall_generations: 50      # §3.4: function tolerance 1e-3 over 50 stall generations
     function_tolerance: 1.0e-3
+    # each level-1 GA solve of the free variables polished by SLSQP (forward differences in
+    # one population run): the GA finds the basin, the polish the corner of Eq. 5's kinks
+    polish: SLSQP
+    polish_maxiter: 20
   atc:
     max_iter: 15
-    # Eq. 5 is about 0.02-0.05 here; with weight 3 a 1 % target/response gap costs
-    # (3 * 0.01)^2 = 9e-4, a few % of the objective, so the level-1 GA does not trade
-    # consistency for small objective gains while the multipliers build up.
-    initial_weight: 3.0
+    # The cascade of issue 13: level 1 by blocks (the GA, then SLSQP, on the free variables
+    # with the targets held; an L-BFGS-B step on the coefficient targets; the knuckle points
+    # in closed form) and initial weights from the objective's sensitivity, so that a
+    # target's first step is about 10 % of its scale (weight_step); beta grows the weights
+    # where the gaps do not shrink. Converged: gaps, their change and the objective's change
+    # within 1 %, on two iterations in a row.
+    weight_step: 0.1
+    beta: 1.3
+    tol_consistency: 1.0e-2
+    tol_change: 1.0e-2
+    tol_objective: 1.0e-2
 profiles:
+  compare:                     # the cascade beside the all-in-one yardstick (issue 13)
+    design:
+      all_in_one: {compare: true}
   fast:                        # CI: a tiny budget, two brands, checks the machinery
     brand_concepts:
       brands: [MINI, Lexus]

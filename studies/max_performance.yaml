@@ -26,15 +26,22 @@ design:
     max_generations: 40
     stall_generations: 50
     function_tolerance: 1.0e-3
+    polish: SLSQP              # each level-1 GA solve polished (as in brand_concepts.yaml)
+    polish_maxiter: 20
   atc:
     max_iter: 15
-    # Eq. 5 is about 1-2.5 here (the goal is out of reach), 50 times the brand concepts'
-    # 0.02-0.05; weight 10 makes a 1 % target/response gap cost (10 * 0.01)^2 = 0.01, about
-    # 1 % of it. With weight 3 (as in brand_concepts) the gaps wandered by 1-2 % between
-    # iterations while the objective stalled: the Comfort concept stopped on the iteration
-    # limit; with 10 and 20 every concept converged (5-8 iterations).
-    initial_weight: 10.0
+    # The cascade of issue 13 (as in brand_concepts.yaml): level 1 by blocks, initial
+    # weights from the objective's sensitivity (a target's first step about 10 % of its
+    # scale), beta 1.3; converged at 1 % gaps, gap change and objective change.
+    weight_step: 0.1
+    beta: 1.3
+    tol_consistency: 1.0e-2
+    tol_change: 1.0e-2
+    tol_objective: 1.0e-2
 profiles:
+  compare:                     # the cascade beside the all-in-one yardstick (issue 13)
+    design:
+      all_in_one: {compare: true}
   fast:
     max_performance:
       sets: [Sporty, Comfort]

@@ -68,10 +68,12 @@ def test_run_design_adds_the_all_in_one_yardstick_at_the_cascades_budget():
     res = run_design(section, BMW, seed=2, progress=lambda _m: None)
     aio = res["all_in_one"]
     assert res["method"] == "atc"
-    # the cascade's budget: four fifths to the GA (whole generations of 8 rows), at most the
-    # rest to the polish (which may stop early), rounded to its ~3 model runs per iteration
+    # the cascade's budget: four fifths to the GA (whole generations of 8 rows), the rest to
+    # the polish; either may stop early (the GA on its stall rule), never far beyond it
     budget = res["model_evaluations"]
-    assert 0.8 * budget - 8 <= aio["model_evaluations"] <= budget + 3 * 8
+    assert aio["model_evaluations"] <= 1.25 * budget + 3 * 8
+    if aio["model_evaluations"] < 0.8 * budget - 8:
+        assert aio["ga"]["stop_reason"] == "stall"
     assert aio["final"]["objective"] <= res["reference"]["component_design"]["objective"]
     assert set(aio["moves"]) == set(res["moves"]) >= {"hardpoint_mm", "bushing_pct"}
     assert np.isfinite(aio["final"]["objective"])

@@ -277,12 +277,11 @@ def test_bad_design_sections_name_the_problem():
         expand_section({"vehicle": str(VEHICLE), "free_variables": ["steering_raito"]})
     with pytest.raises(StudyError, match="redesigned_axles"):
         expand_section({"vehicle": str(VEHICLE), "redesigned_axles": ["middle"]})
-    sec = expand_section({"vehicle": str(VEHICLE), "bounds": {"steering_ratio": [20.0, 14.0]}})
-    with pytest.raises(StudyError, match=r"lower 20\.0 must be below upper 14\.0"):
-        VehicleDesignSetup(sec, BMW)
-    sec = expand_section({"vehicle": str(VEHICLE), "bushing_ratio_bounds": [1.5, 3.0]})
-    with pytest.raises(StudyError, match="must contain 1"):
-        VehicleDesignSetup(sec, BMW)
+    # the section's own checks (issue 18) refuse these when it is read, before any model
+    with pytest.raises(StudyError, match=r"design\.bounds\.steering_ratio.*lower < upper"):
+        expand_section({"vehicle": str(VEHICLE), "bounds": {"steering_ratio": [20.0, 14.0]}})
+    with pytest.raises(StudyError, match="bushing_ratio_bounds"):
+        expand_section({"vehicle": str(VEHICLE), "bushing_ratio_bounds": [1.5, 3.0]})
     sec = expand_section({"vehicle": str(VEHICLE)})
     with pytest.raises(KeyError, match="speed"):
         VehicleDesignSetup(sec, {"kind": "goal", "targets": {"speed": 1.0}, "weights": {}})

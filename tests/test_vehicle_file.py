@@ -24,8 +24,12 @@ def test_reference_file_holds_table7_and_table10():
     assert v.values["mass_total"] == 1378.0
     assert v.values["yaw_inertia"] == 1936.0
     assert v.values["cg_to_front_axle"] + v.values["cg_to_rear_axle"] == pytest.approx(2.706)
+    # Table 10; the suspension coefficients are those of the reference components
+    # bottom-up (tests/test_reference_vehicle.py), within 1 % of Table 10 (the rear camber
+    # compliance 3.6 %, docs/suspension.md)
     for name, var in DESIGN_VARIABLES.items():
-        assert v.values[name] == pytest.approx(var.default), name
+        tol = 0.04 if name == "lat_force_camber_compliance_rear" else 0.011
+        assert v.values[name] == pytest.approx(var.default, rel=tol), name
     assert v.drive_layout == "rwd"
 
 

@@ -204,7 +204,11 @@ def test_reference_vehicle_table8_roll_gain_ssf_and_stars(ref):
 
 def test_roll_gain_closed_form(ref):
     """B.23 by hand: H from the roll axis through both roll centres (Gillespie Eq. 7-14)."""
-    hra = 0.057 + (0.0997 - 0.057) * 1.250 / 2.706
+    # roll-centre heights of the reference file (its components bottom-up, Table 10's
+    # 57.0 and 99.7 mm within 0.001 mm)
+    hf, hr = ref["roll_center_height_front"][0], ref["roll_center_height_rear"][0]
+    assert (hf, hr) == pytest.approx((0.057, 0.0997), abs=2e-6)
+    hra = hf + (hr - hf) * 1.250 / 2.706
     H = 0.550 - hra
     k = 1641.0 * 180.0 / np.pi
     expected = 1187.0 * G * H / (k - 1187.0 * G * H) * 180.0 / np.pi  # deg per g
@@ -278,7 +282,9 @@ def test_understeer_contributions_follow_dissertation_signs(ref):
     # Front compliance steer out of the turn (A_F < 0) and roll understeer add understeer.
     assert r["understeer_lat_force_compliance_steer"][0] > 0
     assert r["understeer_roll_steer"][0] == pytest.approx(
-        (0.035 + 0.044) * r["roll_gain"][0], rel=1e-9)
+        (ref["roll_steer_front"][0] - ref["roll_steer_rear"][0]) * r["roll_gain"][0], rel=1e-9)
+    assert ref["roll_steer_front"][0] - ref["roll_steer_rear"][0] == pytest.approx(
+        0.035 + 0.044, rel=1e-3)  # Table 10
     # B.20 by hand with the effective axle stiffnesses.
     m, L, tp = 1378.0, 2.706, 0.0277
     cf, cr = r["front_axle_cornering_stiffness"][0], r["rear_axle_cornering_stiffness"][0]

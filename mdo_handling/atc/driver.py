@@ -139,7 +139,7 @@ class ATCDriver(Driver):
         self.atc_result = ATCResult()
         self._subproblems: dict[str, ElementSubproblem] = {}
         self._case_msg = ""
-        self._initial_weight_max = 1.0
+        self._initial_weight_max: float | None = None  # set by run(): the largest initial w
         # The whole model holds one design: record every output (consistency, multipliers,
         # weights and responses, not only the design variables and the objective).
         self.recording_options["includes"] = ["*"]
@@ -246,7 +246,9 @@ class ATCDriver(Driver):
             if name in ("multiplier", "dual") and self.subsolver.stochastic:
                 # a stochastic solver's tolerances derive from its noise floor in c and in
                 # t_k - t_(k-1) (at unit weights); both criteria carry the factor 2 w o w
-                tol *= max(1.0, self._initial_weight_max ** 2)
+                w0 = (self.options["initial_weight"] if self._initial_weight_max is None
+                      else self._initial_weight_max)
+                tol *= max(1.0, w0 ** 2)
             return tol
         if value is None:
             if name in ("consistency", "change"):
