@@ -38,6 +38,7 @@ from mdo_handling.vehicle_design import (
     _quiet_unitless,
     _units,
     expand_section,
+    recorded_problem,
     result_blocks,
 )
 from mdo_handling.vehicle_elements import (
@@ -132,13 +133,7 @@ def all_in_one_problem(setup: VehicleDesignSetup, pop_size: int, seed: int, max_
         start[f"design.bushings_{axle}"] = np.ones(
             (1, len(setup.axle_specs[axle]["compliance"].free_links)))
     driver.options["initial_population"] = start
-    prob = om.Problem(model, driver=driver, reports=False)
-    if folder is not None:
-        driver.add_recorder(om.SqliteRecorder(str(folder.path("cases.sql"))))
-    with _quiet_unitless():
-        prob.setup()
-        prob.final_setup()
-    return prob
+    return recorded_problem(model, driver, folder)
 
 
 def budget_settings(evaluations: int, pop_size: int, polish: str | None) -> tuple[int, int]:

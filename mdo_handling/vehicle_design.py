@@ -523,14 +523,21 @@ class VehicleDesignSetup:
             el.name: sub for el in self.hierarchy.elements if el.level == 2}
         driver.options["run_folder"] = None if folder is None else str(folder.root)
         driver.progress_callback = progress
-        prob = om.Problem(ATCModel(hierarchy=self.hierarchy), driver=driver,
-                          reports=problem_reports())
-        if folder is not None:
-            driver.add_recorder(om.SqliteRecorder(str(folder.path("cases.sql"))))
-        with _quiet_unitless():
-            prob.setup()
-            prob.final_setup()
-        return prob
+        return recorded_problem(ATCModel(hierarchy=self.hierarchy), driver, folder)
+
+
+def recorded_problem(model: om.Group, driver: Any, folder: Any = None) -> om.Problem:
+    """The set-up Problem of ``model`` and ``driver``, recording to ``folder/cases.sql``.
+
+    OpenMDAO's reports follow ``--reports``; the unitless-units notice is silenced.
+    """
+    prob = om.Problem(model, driver=driver, reports=problem_reports())
+    if folder is not None:
+        driver.add_recorder(om.SqliteRecorder(str(folder.path("cases.sql"))))
+    with _quiet_unitless():
+        prob.setup()
+        prob.final_setup()
+    return prob
 
 
 def _physical_targets(setup: VehicleDesignSetup, design: Mapping[str, Any]) -> dict[str, float]:
