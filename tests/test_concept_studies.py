@@ -90,9 +90,11 @@ def _check_consistency(results: dict) -> None:
             assert res["final"]["variables"][i] == pytest.approx(r, rel=1e-12)
         if res["converged"]:
             assert res["consistency"]["max_abs"] <= res["tolerances"]["consistency"]
-        # the run starts consistent (the reference components) and stays so even on the
-        # fast budget: every relative gap within 2 % (the full runs: 1 %)
-        assert max(gaps.values()) < 2e-2, (name, gaps)
+        # the run starts consistent (the reference components) and stays near it even on
+        # the fast budget: every relative gap within 5 % (measured 2.6 % for MINI: since
+        # issue 13 the sensitivity weights let a target move about 10 % in its first
+        # iteration, and two iterations of a tiny GA do not close that; the full runs: 1 %)
+        assert max(gaps.values()) < 5e-2, (name, gaps)
 
 
 def _check_metrics_reevaluated(results: dict, vehicle: str) -> None:

@@ -361,8 +361,10 @@ def test_vehicle_hierarchy_end_to_end_bmw_targets(tmp_path):
     assert res["consistency"]["max_abs"] <= CONSISTENCY_TOL
     assert res["iterations"] == len(res["history"]) >= 1
     # the design moved: Eq. 5 at the (re-evaluated) final design is below the consistent
-    # start (the reference components' coefficients), 0.0962
-    assert res["final"]["objective"] < 0.9 * 0.0962
+    # start (the reference components, since issue 13 the vehicle file itself: 0.0269)
+    start = res["reference"]["component_design"]["objective"]
+    assert start == pytest.approx(res["reference"]["objective"], rel=1e-6)
+    assert res["final"]["objective"] < 0.9 * start
     assert res["model_evaluations"] > 0 and res["subproblem_solves"] == 3 * res["iterations"]
     # the final metrics are those of the component-level design
     direct = direct_final_metrics(res)
