@@ -19,6 +19,7 @@ import argparse
 import copy
 import json
 import os
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +27,7 @@ import yaml
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 
 def _merge(base: dict[str, Any], override: dict[str, Any]) -> None:
@@ -38,16 +40,9 @@ def _merge(base: dict[str, Any], override: dict[str, Any]) -> None:
 
 def concept_objective(study: Any, name: str) -> dict[str, Any]:
     """The objective of concept ``name`` as the study kind builds it."""
-    from mdo_handling.study.concept_runs import reference_vehicle_attributes
+    from bench_cascade_vs_aio import concept_objectives
 
-    ref = reference_vehicle_attributes(study.data["design"]["vehicle"])["attributes"]
-    if study.kind == "brand_concepts":
-        from mdo_handling.study.brand_concepts import brand_objectives
-
-        return brand_objectives(study.data["brand_concepts"]["market"], [name], ref)[name]
-    from mdo_handling.study.max_performance import objectives_of
-
-    return objectives_of(study, ref)[name]
+    return concept_objectives(study)[name]
 
 
 def main() -> None:
