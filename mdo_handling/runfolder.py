@@ -21,6 +21,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from mdo_handling import strict_json
 from mdo_handling.atomic import write_atomic
 from mdo_handling.reporting.tables import markdown_table
@@ -236,6 +238,13 @@ def _check_contents(root: Path, expanded: Mapping[str, Any], resume: bool, force
     return True
 
 
+def _csv_cell(value: Any) -> Any:
+    """A CSV cell: booleans as yes/no (as :func:`reporting.numbers.cell`), the rest as it is."""
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    return value
+
+
 class RunFolder:
     """A run's output folder.
 
@@ -309,7 +318,8 @@ class RunFolder:
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
         writer.writerow(headers)
-        writer.writerows(rows)
+        # booleans as yes/no in both formats (reporting.numbers.cell); numbers stay full precision
+        writer.writerows([[_csv_cell(v) for v in r] for r in rows])
         csv_path = self.write_text(f"tables/{stem}.csv", buf.getvalue())
         md_path = self.write_text(f"tables/{stem}.md", markdown_table(headers, rows, digits) + "\n")
         return csv_path, md_path

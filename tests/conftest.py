@@ -64,3 +64,15 @@ def fast_run(tmp_path_factory):
         return runs[name]
 
     return get
+
+
+def pytest_collection_modifyitems(config, items):
+    """Put every test that reads a shipped study's fast run on one xdist worker.
+
+    With ``--dist loadgroup`` (the README's test command) the tests of one
+    ``xdist_group`` run in one worker process, so the session fixture :func:`fast_run`
+    runs each study once instead of once per worker.
+    """
+    for item in items:
+        if "fast_run" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group("fast_runs"))

@@ -32,10 +32,14 @@ def _study(tmp_path: Path) -> Path:
     return path
 
 
+RUN_TO_RUN = ("wall_time_s", "date", "command_line")
+"""The values that differ run to run: wall times, and the provenance's date and command line."""
+
+
 def _values(results):
-    """``results`` without the wall times (the only values that differ run to run)."""
+    """``results`` without :data:`RUN_TO_RUN` (the seeds and study hash stay compared)."""
     if isinstance(results, dict):
-        return {k: _values(v) for k, v in results.items() if k != "wall_time_s"}
+        return {k: _values(v) for k, v in results.items() if k not in RUN_TO_RUN}
     if isinstance(results, list):
         return [_values(v) for v in results]
     return results

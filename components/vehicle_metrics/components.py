@@ -18,6 +18,7 @@ differences where it uses complex frequency responses).
 from __future__ import annotations
 
 import abc
+import functools
 from collections.abc import Mapping
 
 import numpy as np
@@ -127,26 +128,56 @@ class _PopulationComp(om.ExplicitComponent, abc.ABC):
             outputs[name] = out[name] if self.under_complex_step else np.real(out[name])
 
     def compute_partials(self, inputs, partials) -> None:
-        p = {k: np.array(inputs[k], dtype=complex if self.complex_step else float)
-             for k in ALL_INPUTS}
-        for wrt in self._wrt:
-            x = p[wrt].copy()
-            h = 1e-40 if self.complex_step else 1e-6 * np.maximum(np.abs(x), 1e-8)
-            with np.errstate(all="ignore"):
-                if self.complex_step:
-                    p[wrt] = x + 1j * h
-                    d = {k: np.imag(v) / h for k, v in self._evaluate(p).items()
-                         if k in self.OUTPUTS}
-                else:
-                    p[wrt] = x + h
-                    up = self._evaluate(p)
-                    p[wrt] = x - h
-                    down = self._evaluate(p)
-                    d = {k: (up[k] - down[k]) / (2.0 * h) for k in self.OUTPUTS}
-            p[wrt] = x
-            for name in self.OUTPUTS:
-                if (name, wrt) in self._pattern:
-                    partials[name, wrt] = np.real(d[name])
+        """Complex-step (or central-difference) derivatives of every declared pair.
+
+        The designs are independent, so the probes of all inputs are stacked into one
+        population (design ``i`` with a step on input ``j`` is row ``j N + i``) and the
+        model runs once per :data:`PROBE_ROWS` rows instead of once per input.
+        """
+        n = self.options["vec_size"]
+        wrts = [w for w in self._wrt if any((name, w) in self._pattern for name in self.OUTPUTS)]
+        per_call = max(1, PROBE_ROWS // (n if self.complex_step else 2 * n))
+        for first in range(0, len(wrts), per_call):
+            chunk = wrts[first:first + per_call]
+            derivs = self._probe(inputs, chunk, n)
+            for j, wrt in enumerate(chunk):
+                for name in self.OUTPUTS:
+                    if (name, wrt) in self._pattern:
+                        partials[name, wrt] = derivs[name][j]
+
+    def _probe(self, inputs, wrts: list[str], n: int) -> dict[str, np.ndarray]:
+        """Return ``{output: (len(wrts), n)}`` derivatives from one stacked model run."""
+        m = len(wrts)
+        copies = m if self.complex_step else 2 * m
+        p = {k: np.tile(np.asarray(inputs[k], dtype=complex if self.complex_step else float),
+                        copies) for k in ALL_INPUTS}
+        steps = []
+        for j, wrt in enumerate(wrts):
+            x = np.asarray(inputs[wrt], dtype=float)
+            if self.complex_step:
+                h = np.full(n, 1e-40)
+                p[wrt][j * n:(j + 1) * n] = x + 1j * h
+            else:
+                h = 1e-6 * np.maximum(np.abs(x), 1e-8)
+                p[wrt][j * n:(j + 1) * n] = x + h
+                p[wrt][(m + j) * n:(m + j + 1) * n] = x - h
+            steps.append(h)
+        h = np.stack(steps)
+        with np.errstate(all="ignore"):
+            out = self._evaluate(p)
+        derivs = {}
+        for name in self.OUTPUTS:
+            v = np.asarray(out[name])
+            if self.complex_step:
+                derivs[name] = np.imag(v.reshape(m, n)) / h
+            else:
+                v = np.real(v).reshape(2, m, n)
+                derivs[name] = (v[0] - v[1]) / (2.0 * h)
+        return derivs
+
+
+PROBE_ROWS = 4096
+"""Rows of one stacked derivative probe (:meth:`_PopulationComp.compute_partials`)."""
 
 
 class SteadyStateComp(_PopulationComp):
@@ -163,22 +194,31 @@ class SteadyStateComp(_PopulationComp):
         return steady_responses(p, self.options["config"])
 
     def _dependencies(self) -> set[tuple[str, str]]:
-        """Probe the sparsity at the reference vehicle by complex step (one design).
+        """The sparsity of the steady-state responses (:func:`steady_sparsity`)."""
+        return steady_sparsity(self.options["config"], tuple(self._wrt))
 
-        A pair counts as dependent when the relative sensitivity ``|dy/dx| x / |y|`` is
-        above 1e-10 (round-off of the complex step leaves ~1e-20 on independent pairs).
-        """
-        base = {k: np.array([REFERENCE_SI[k]], dtype=complex) for k in ALL_INPUTS}
-        pairs = set()
-        for wrt in self._wrt:
-            p = dict(base)
-            p[wrt] = p[wrt] + 1e-30j * max(abs(REFERENCE_SI[wrt]), 1.0)
-            with np.errstate(all="ignore"):
-                out = self._evaluate(p)
-            h = 1e-30 * max(abs(REFERENCE_SI[wrt]), 1.0)
-            pairs |= {(name, wrt) for name in self.OUTPUTS
-                      if _depends(out[name], h, max(abs(REFERENCE_SI[wrt]), 1.0))}
-        return pairs
+
+@functools.lru_cache(maxsize=8)
+def steady_sparsity(config: ModelConfig, wrt: tuple[str, ...]) -> frozenset[tuple[str, str]]:
+    """Probe the sparsity of :func:`steady_responses` at the reference by complex step.
+
+    One model run on a population of ``len(wrt)`` reference vehicles, design ``j`` with a
+    complex step on input ``wrt[j]`` (the designs are independent, so each row holds one
+    input's derivatives). A pair counts as dependent when the relative sensitivity
+    ``|dy/dx| x / |y|`` is above 1e-10 (round-off of the complex step leaves ~1e-20 on
+    independent pairs). The pattern is structural (the same for every population), so it
+    is computed once per model configuration and process.
+    """
+    n = len(wrt)
+    p = {k: np.full(n, REFERENCE_SI[k], dtype=complex) for k in ALL_INPUTS}
+    scale = np.array([max(abs(REFERENCE_SI[w]), 1.0) for w in wrt])
+    h = 1e-30 * scale
+    for j, w in enumerate(wrt):
+        p[w][j] += 1j * h[j]
+    with np.errstate(all="ignore"):
+        out = steady_responses(p, config)
+    return frozenset((name, w) for name in STEADY_OUTPUTS for j, w in enumerate(wrt)
+                     if _depends(np.asarray(out[name])[j:j + 1], h[j], scale[j]))
 
 
 class TransientComp(_PopulationComp):
