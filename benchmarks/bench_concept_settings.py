@@ -40,7 +40,7 @@ def _merge(base: dict[str, Any], override: dict[str, Any]) -> None:
 
 def concept_objective(study: Any, name: str) -> dict[str, Any]:
     """The objective of concept ``name`` as the study kind builds it."""
-    from bench_cascade_vs_aio import concept_objectives
+    from mdo_handling.study.yardstick import concept_objectives
 
     return concept_objectives(study)[name]
 
