@@ -49,6 +49,8 @@ def main() -> None:
     ap.add_argument("--concepts", nargs="*", default=None)
     ap.add_argument("--aio-seeds", nargs=2, type=int, default=(11, 12))
     ap.add_argument("--json", default=None, help="also write the rows to this file")
+    ap.add_argument("--no-level1-only", action="store_true",
+                    help="skip the level-1-only run (frozen coefficients)")
     args = ap.parse_args()
     study = load_study(ROOT / "studies" / f"{args.study}.yaml")
     objectives = concept_objectives(study)
@@ -59,14 +61,16 @@ def main() -> None:
           "gap%   it  hp_mm(c/a)   bush%(c/a)   coef%(c/a)")
     for name in names:
         r = cascade_against_all_in_one(study.data["design"], objectives[name],
-                                       seed=seeds[name], aio_seeds=tuple(args.aio_seeds))
+                                       seed=seeds[name], aio_seeds=tuple(args.aio_seeds),
+                                       level1_only=not args.no_level1_only)
         r = {"concept": name, **{k: v for k, v in r.items()
                                  if k not in ("cascade", "best_aio")}}
         rows.append(r)
         o, mc, ma = r["objective"], r["moves_cascade"], r["moves_aio"]
         a, b = (o[f"aio_{s}"] for s in args.aio_seeds)
         print(f"{name:12s} {r['evaluations']:6d} {o['cascade']:.4g}  {a:.4g}  {b:.4g}  "
-              f"{o['level1_only']:.4g}  {r['ratio_to_aio']:.2f}  {r['within']!s:5s}  "
+              f"{o.get('level1_only', float('nan')):.4g}  {r['ratio_to_aio']:.2f}  "
+              f"{r['within']!s:5s}  "
               f"{r['converged']!s:5s} {100 * r['max_gap']:.2f} {r['iterations']:3d}  "
               f"{mc['hardpoint_mm']:.1f}/{ma['hardpoint_mm']:.1f}  "
               f"{mc['bushing_pct']:.0f}/{ma['bushing_pct']:.0f}  "

@@ -29,7 +29,11 @@ design:
     polish: SLSQP              # each level-1 GA solve polished (as in brand_concepts.yaml)
     polish_maxiter: 20
   atc:
-    max_iter: 15
+    # The 500 % goal pulls the targets beyond what the knuckle points and bushings reach,
+    # so the gaps close only as the weights grow (beta 1.3 where a gap shrinks less than
+    # half): Comfort was at 2.6 % after 15 iterations, closing ~0.8 % per iteration
+    # (brand concepts converge in 3-4), hence 25.
+    max_iter: 25
     # The cascade of issue 13 (as in brand_concepts.yaml): level 1 by blocks, initial
     # weights from the objective's sensitivity (a target's first step about 10 % of its
     # scale), beta 1.3; converged at 1 % gaps, gap change and objective change.
