@@ -2,7 +2,8 @@
 
 The shipped ``studies/brand_concepts.yaml`` (all five brands) and
 ``studies/max_performance.yaml`` (the four weight sets of Table 12) run through the CLI once
-each with their full GA and ATC budgets, as two processes at once. Every concept must
+each with their full GA and ATC budgets, as two processes at once (marked ``full``: not in
+the default run, ``python -m pytest -q -m full``; about 15 minutes on two cores). Every concept must
 converge by the ATC driver's criteria (or stop on the iteration limit still consistent),
 its level-2 responses must match its level-1 targets within the driver's consistency
 tolerance (recomputed here from the stored targets and responses), and the dissertation's
