@@ -49,6 +49,9 @@ def main() -> None:
     ap.add_argument("--concepts", nargs="*", default=None)
     ap.add_argument("--aio-seeds", nargs=2, type=int, default=(11, 12))
     ap.add_argument("--json", default=None, help="also write the rows to this file")
+    ap.add_argument("--keep", default=None,
+                    help="write each concept's cascade and best all-in-one results here "
+                         "(<concept>_cascade.json, <concept>_aio.json)")
     ap.add_argument("--no-level1-only", action="store_true",
                     help="skip the level-1-only run (frozen coefficients)")
     args = ap.parse_args()
@@ -63,6 +66,13 @@ def main() -> None:
         r = cascade_against_all_in_one(study.data["design"], objectives[name],
                                        seed=seeds[name], aio_seeds=tuple(args.aio_seeds),
                                        level1_only=not args.no_level1_only)
+        if args.keep:
+            from mdo_handling import strict_json
+
+            keep = Path(args.keep)
+            keep.mkdir(parents=True, exist_ok=True)
+            for run in ("cascade", "best_aio"):
+                (keep / f"{name}_{run}.json").write_text(strict_json.dumps(r[run]))
         r = {"concept": name, **{k: v for k, v in r.items()
                                  if k not in ("cascade", "best_aio")}}
         rows.append(r)
