@@ -35,27 +35,22 @@ design:
     - pneumatic_trail
     # (the kinematic and compliance coefficients of both axles, including the steer-axis
     # geometry and the aligning-torque compliance steer, are level-2 targets and free)
-  # The reference hardpoints reproduce Table 10's kinematics exactly but not its
-  # compliances (docs/suspension.md): front lateral-force compliance steer -1.67e-4 deg/N
-  # and aligning-torque compliance 8.3e-4 deg/(N*m), rear 2.97e-4 deg/N and 3.7e-3
-  # deg/(N*m), outside Tables 22/25's bounds. The design section's defaults
-  # (initial_targets: components, coefficient_bounds: recentred) start the targets at the
-  # reference components' coefficients and widen those four bounds to hold Table 22's band
-  # about them, so that the run starts from a consistent, realizable vehicle B.
-  # Level 1 has 45 variables here (both axles' targets and knuckle points); from the
-  # consistent start a GA alone found no better design in 15 generations (weights 10 and
-  # 50: objective unchanged, "converged" after one iteration), so each level-1 GA solve is
-  # polished by SLSQP (forward differences filling one population run).
-  ga: {pop_size: 24, max_generations: 15, stall_generations: 8, polish: SLSQP,
-       polish_maxiter: 10}
-  level2: {kind: ga, pop_size: 24, max_generations: 3, maxiter: 40}
-  # The objective (sum of 20 normalized metric differences) is about 15-30 here; weight 10
-  # puts a 1 % target/response gap at (10 * 0.01)^2 = 0.01 per entry. With weight 1 the
-  # gaps stayed at 10-25 % after 4 iterations. Convergence is judged as for the unpolished
-  # GA (1 % gaps; multiplier and dual 2e-2 * w0^2 = 2; objective 1 %): the polish does not
-  # bring this problem's scatter to the 1e-4 it reaches on the analytic problems.
-  atc: {max_iter: 15, initial_weight: 10.0, tol_consistency: 1.0e-2, tol_change: 1.0e-2,
-        tol_multiplier: 2.0, tol_dual: 2.0, tol_objective: 1.0e-2}
+  # The reference vehicle file holds its own hardpoints' and bushings' coefficients
+  # (issue 13: one car bottom-up, tools/reference_coefficients.py), so the run starts
+  # consistent. The cascade of issue 13 as in brand_concepts.yaml: level 1 by blocks (GA +
+  # SLSQP polish over the free variables, a gradient step on the 22 coefficient targets of
+  # both axles), initial weights from the objective's sensitivity, beta 1.3.
+  ga: {pop_size: 24, max_generations: 40, stall_generations: 50, function_tolerance: 1.0e-3,
+       polish: SLSQP, polish_maxiter: 20}
+  # Convergence: 1 % gaps, gap change and objective change. Measured with the automatic
+  # multiplier and dual tolerances (0.15 and 0.015 times max(1, |v|) here): the objective
+  # settled at 10.60 (from 15.10) after 8 iterations and the gaps fell below 1 % after 9,
+  # but the dual residual stayed at 0.4-1.3 (the level-1 GA's scatter moves the 22 targets a
+  # little every iteration) and the run stopped at 15 iterations (104k evaluations)
+  # unconverged; hence the first wave's bound of 2 for this problem (its objective is 10-15,
+  # so a multiplier step of 2 is a term of ~1 %).
+  atc: {max_iter: 15, weight_step: 0.1, beta: 1.3, tol_consistency: 1.0e-2,
+        tol_change: 1.0e-2, tol_objective: 1.0e-2, tol_multiplier: 2.0, tol_dual: 2.0}
 profiles:
   fast:
     design:
