@@ -52,6 +52,8 @@ def main() -> None:
     ap.add_argument("--keep", default=None,
                     help="write each concept's cascade and best all-in-one results here "
                          "(<concept>_cascade.json, <concept>_aio.json)")
+    ap.add_argument("--cascade-only", action="store_true",
+                    help="run the cascade alone (no all-in-one, no level 1 alone)")
     ap.add_argument("--no-level1-only", action="store_true",
                     help="skip the level-1-only run (frozen coefficients)")
     args = ap.parse_args()
@@ -64,18 +66,26 @@ def main() -> None:
           "gap%   it  hp_mm(c/a)   bush%(c/a)   coef%(c/a)")
     for name in names:
         r = cascade_against_all_in_one(study.data["design"], objectives[name],
-                                       seed=seeds[name], aio_seeds=tuple(args.aio_seeds),
-                                       level1_only=not args.no_level1_only)
+                                       seed=seeds[name],
+                                       aio_seeds=() if args.cascade_only else
+                                       tuple(args.aio_seeds),
+                                       level1_only=not (args.no_level1_only
+                                                        or args.cascade_only))
         if args.keep:
             from mdo_handling import strict_json
 
             keep = Path(args.keep)
             keep.mkdir(parents=True, exist_ok=True)
-            for run in ("cascade", "best_aio"):
+            for run in ("cascade", "best_aio")[:1 if args.cascade_only else 2]:
                 (keep / f"{name}_{run}.json").write_text(strict_json.dumps(r[run]))
         r = {"concept": name, **{k: v for k, v in r.items()
                                  if k not in ("cascade", "best_aio")}}
         rows.append(r)
+        if args.cascade_only:
+            print(f"{name:12s} {r['evaluations']:6d} {r['objective']['cascade']:.4g}  "
+                  f"converged {r['converged']}  gap {100 * r['max_gap']:.2f} %  "
+                  f"{r['iterations']} it  moves {r['moves_cascade']}", flush=True)
+            continue
         o, mc, ma = r["objective"], r["moves_cascade"], r["moves_aio"]
         a, b = (o[f"aio_{s}"] for s in args.aio_seeds)
         print(f"{name:12s} {r['evaluations']:6d} {o['cascade']:.4g}  {a:.4g}  {b:.4g}  "

@@ -31,8 +31,8 @@ design:
   atc:
     # The 500 % goal pulls the targets beyond what the knuckle points and bushings reach,
     # so the gaps close only as the weights grow (beta 1.3 where a gap shrinks less than
-    # half): Comfort was at 2.6 % after 15 iterations, closing ~0.8 % per iteration
-    # (brand concepts converge in 3-4), hence 25.
+    # half): Comfort was at 2.6 % after 15 iterations, closing ~0.8 % per iteration, and
+    # below 1 % after 18 (brand concepts converge in 3-5), hence 25.
     max_iter: 25
     # The cascade of issue 13 (as in brand_concepts.yaml): level 1 by blocks, initial
     # weights from the objective's sensitivity (a target's first step about 10 % of its
@@ -42,6 +42,11 @@ design:
     tol_consistency: 1.0e-2
     tol_change: 1.0e-2
     tol_objective: 1.0e-2
+    # Weights of entries already within 1 % stop growing: measured without this (25
+    # iterations), Sporty's gaps stayed below 3e-4 from iteration 18 while its dual residual
+    # rose from 7e-3 to 0.13 (the weights of consistent entries kept growing on the GA's
+    # scatter), and Comfort's stayed at 0.5-1.0, so neither could be declared converged.
+    hold_consistent: true
 profiles:
   compare:                     # the cascade beside the all-in-one yardstick (issue 13)
     design:

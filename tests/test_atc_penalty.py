@@ -33,6 +33,15 @@ def test_weight_update_grows_only_where_consistency_stalled_and_is_capped():
     assert out == pytest.approx([1.0, 2.0, 10.0])
 
 
+def test_weights_of_consistent_entries_hold_with_hold_below():
+    w = np.array([1.0, 1.0, 1.0])
+    c_prev = np.array([1e-4, 1e-4, 0.05])
+    c = np.array([3e-4, -8e-3, 0.04])  # scatter below 1e-2 / below / stalled above
+    assert update_weights(w, c, c_prev, 1.5, 0.5, 10.0) == pytest.approx([1.5, 1.5, 1.5])
+    out = update_weights(w, c, c_prev, 1.5, 0.5, 10.0, hold_below=1e-2)
+    assert out == pytest.approx([1.0, 1.0, 1.5])
+
+
 def test_penalty_component_values_and_partials():
     N = 3
     links = [("kin__hp", (2,), "mm"), ("comp__k", (1,), None)]

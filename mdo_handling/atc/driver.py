@@ -185,6 +185,9 @@ class ATCDriver(Driver):
         opt.declare("gamma", default=0.5, types=float, lower=0.0, upper=1.0,
                     desc="weights grow where |c| > gamma |c_previous|")
         opt.declare("w_max", default=1e3, types=float, lower=0.0, desc="cap on the weights")
+        opt.declare("hold_consistent", default=False, types=bool,
+                    desc="weights of entries already within tol_consistency stop growing "
+                    "(penalty.update_weights' hold_below; False: the classic rule)")
         opt.declare("weight_step", default=None, types=(float, type(None)), lower=1e-12,
                     desc="None: every initial weight is initial_weight. A number d: the "
                     "initial weights of a target that enters its element's objective are "
@@ -590,8 +593,9 @@ class ATCDriver(Driver):
                 res.converged, res.reason = True, "converged"
                 break
             v = {n: update_multipliers(v[n], w[n], c[n]) for n in c}
+            hold = self.tolerance("consistency") if opt["hold_consistent"] else 0.0
             w = {n: update_weights(w[n], c[n], c_prev[n], opt["beta"], opt["gamma"],
-                                   opt["w_max"]) for n in c}
+                                   opt["w_max"], hold) for n in c}
             c_prev, t_prev, f_prev = c, t_now, objective
         else:
             res.converged, res.reason = False, "iteration_limit"

@@ -33,8 +33,16 @@ def update_multipliers(v: np.ndarray, w: np.ndarray, c: np.ndarray) -> np.ndarra
 
 
 def update_weights(w: np.ndarray, c: np.ndarray, c_previous: np.ndarray, beta: float,
-                   gamma: float, w_max: float) -> np.ndarray:
+                   gamma: float, w_max: float, hold_below: float = 0.0) -> np.ndarray:
     """Return the weights multiplied by ``beta`` where ``|c| > gamma |c_previous|``, capped.
+
+    The rule of Tosserams et al. (2006, Eq. 19). With ``hold_below > 0`` an entry whose
+    ``|c|`` is already at or below ``hold_below`` keeps its weight: with a stochastic
+    sub-solver the gaps of consistent entries scatter about the solver's noise floor, the
+    classic rule then grows their weights every other iteration, and the multiplier update
+    ``2 w**2 c`` and the dual residual grow with ``w**2`` until the run cannot converge
+    (measured: the maximum-performance Sporty concept, gaps below 3e-4 from iteration 18,
+    dual residual rising from 7e-3 to 0.13 by iteration 25).
 
     Parameters
     ----------
@@ -48,8 +56,10 @@ def update_weights(w: np.ndarray, c: np.ndarray, c_previous: np.ndarray, beta: f
         Required reduction ratio in ``(0, 1]``.
     w_max : float
         Cap on every weight.
+    hold_below : float
+        Entries with ``|c| <= hold_below`` do not grow (0: the classic rule).
     """
-    grow = np.abs(c) > gamma * np.abs(c_previous)
+    grow = (np.abs(c) > gamma * np.abs(c_previous)) & (np.abs(c) > hold_below)
     return np.minimum(np.where(grow, beta * w, w), w_max)
 
 

@@ -69,6 +69,10 @@ SECTION = s.section({
     "gamma": s.number("Weights grow where |c| > gamma |c_previous|.", default=0.5,
                       minimum=0.0, maximum=1.0),
     "w_max": s.number("Cap on the weights.", default=1e3, minimum=0.0),
+    "hold_consistent": s.boolean("Weights of entries already within tol_consistency stop "
+                                 "growing (for a stochastic sub-solver whose gaps scatter "
+                                 "below the tolerance; false: the classic rule).",
+                                 default=False),
     "weight_step": s.number("Initial weights from the objective's sensitivity: the weight "
                             "of a target entry that enters its element's objective is "
                             "sqrt(|df/dt| / (2 step)), so its first penalized step is about "
@@ -79,7 +83,8 @@ SECTION = s.section({
 
 _DRIVER_KEYS = ("scheme", "order", "max_iter", "inner_max_iter", "inner_tol",
                 "tol_consistency", "tol_change", "tol_multiplier", "tol_dual",
-                "tol_objective", "initial_weight", "beta", "gamma", "w_max", "weight_step")
+                "tol_objective", "initial_weight", "beta", "gamma", "w_max", "weight_step",
+                "hold_consistent")
 
 
 def subsolver_from_settings(settings: Mapping[str, Any]) -> SubSolver:
@@ -116,7 +121,9 @@ def driver_from_settings(settings: Mapping[str, Any], seed: int = 0,
     options["patience"] = "auto" if settings["patience"] is None else int(settings["patience"])
     for key in ("max_iter", "inner_max_iter"):
         options[key] = int(options[key])
-    for key in set(_DRIVER_KEYS) - {"scheme", "order", "max_iter", "inner_max_iter"}:
+    options["hold_consistent"] = bool(options["hold_consistent"])
+    for key in set(_DRIVER_KEYS) - {"scheme", "order", "max_iter", "inner_max_iter",
+                                     "hold_consistent"}:
         if options[key] is None and key == "weight_step":
             continue
         absent = options[key] is None and key.startswith("tol_")

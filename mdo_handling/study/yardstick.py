@@ -67,7 +67,7 @@ def concept_seed_map(study: Any, names: Sequence[str]) -> dict[str, int]:
 
 
 def cascade_against_all_in_one(design: Mapping[str, Any], objective: Mapping[str, Any], *,
-                               seed: int, aio_seeds: tuple[int, int] = (11, 12),
+                               seed: int, aio_seeds: tuple[int, ...] = (11, 12),
                                level1_only: bool = True) -> dict[str, Any]:
     """Run the cascade, two all-in-one seeds and (optionally) level 1 alone for a concept.
 
@@ -79,8 +79,9 @@ def cascade_against_all_in_one(design: Mapping[str, Any], objective: Mapping[str
         The concept's objective (targets and weights of Eq. 5).
     seed : int
         The cascade's seed (the concept's seed in the study).
-    aio_seeds : (int, int)
-        Seeds of the two all-in-one runs.
+    aio_seeds : (int, int) or ()
+        Seeds of the two all-in-one runs (``()``: the cascade alone, without the comparison
+        keys).
     level1_only : bool
         Also run level 1 with the coefficients frozen at the reference.
 
@@ -110,8 +111,16 @@ def cascade_against_all_in_one(design: Mapping[str, Any], objective: Mapping[str
         frozen["redesigned_axles"] = []
         rows["level1_only"] = run_all_in_one(frozen, dict(objective), seed=aio_seeds[0],
                                              progress=quiet, evaluations=budget)
+    f_c = cascade["final"]["objective"]
+    if not aio_seeds:  # the cascade alone
+        return {"evaluations": budget, "objective": {"cascade": f_c},
+                "evaluations_used": {"cascade": budget}, "converged": bool(cascade["converged"]),
+                "max_gap": float(cascade["consistency"]["max_rel"]),
+                "iterations": int(cascade["iterations"]), "moves_cascade":
+                component_moves(cascade), "cascade": cascade,
+                "wall_time_s": time.perf_counter() - t}
     best_aio = min((rows[f"aio_{s}"] for s in aio_seeds), key=lambda r: r["final"]["objective"])
-    f_c, f_a = cascade["final"]["objective"], best_aio["final"]["objective"]
+    f_a = best_aio["final"]["objective"]
     return {
         "evaluations": budget,
         "objective": {k: r["final"]["objective"] for k, r in rows.items()},
