@@ -513,10 +513,7 @@ class VehicleDesignSetup:
                               warm_start_radius=lv2["warm_start_radius"])
         base = atc_settings.driver_from_settings(sec["atc"], seed=seed)
         driver = _ProgressATCDriver()
-        for key in ("scheme", "order", "max_iter", "inner_max_iter", "inner_tol",
-                    "tol_consistency", "tol_change", "tol_multiplier", "tol_dual",
-                    "tol_objective", "patience", "initial_weight", "beta", "gamma", "w_max",
-                    "weight_step", "seed"):
+        for key in (*atc_settings.DRIVER_KEYS, "patience", "seed"):
             driver.options[key] = base.options[key]
         driver.options["subsolver"] = top
         driver.options["element_subsolvers"] = {

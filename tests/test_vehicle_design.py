@@ -131,6 +131,23 @@ def both_axles():
         return VehicleDesignSetup(sec, BMW)
 
 
+def test_every_atc_setting_reaches_the_vehicle_driver():
+    """The ``atc`` section's options all reach the vehicle design's ATC driver."""
+    from mdo_handling.atc.settings import DRIVER_KEYS, driver_from_settings
+
+    atc = {"max_iter": 7, "beta": 1.7, "gamma": 0.4, "weight_step": 0.2,
+           "hold_consistent": True, "tol_dual": 0.5, "tol_objective": 3e-3}
+    sec = expand_section({"vehicle": str(VEHICLE), "atc": atc})
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*with units of 'unitless'")
+        prob = VehicleDesignSetup(sec, BMW).problem(seed=5)
+    expected = driver_from_settings(sec["atc"], seed=5)
+    for key in (*DRIVER_KEYS, "patience", "seed"):
+        assert prob.driver.options[key] == expected.options[key], key
+    assert prob.driver.options["hold_consistent"] is True
+    assert prob.driver.options["beta"] == 1.7 and prob.driver.options["max_iter"] == 7
+
+
 def test_hierarchy_has_one_vehicle_and_two_elements_per_axle(both_axles):
     h = both_axles.hierarchy
     assert [[e.name for e in lv] for lv in h.levels] == [

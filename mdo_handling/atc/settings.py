@@ -81,10 +81,12 @@ SECTION = s.section({
     "subsolver": SUBSOLVER_SECTION,
 }, "Analytical target cascading: coordination and sub-problem solver (docs/atc.md).")
 
-_DRIVER_KEYS = ("scheme", "order", "max_iter", "inner_max_iter", "inner_tol",
+DRIVER_KEYS = ("scheme", "order", "max_iter", "inner_max_iter", "inner_tol",
                 "tol_consistency", "tol_change", "tol_multiplier", "tol_dual",
                 "tol_objective", "initial_weight", "beta", "gamma", "w_max", "weight_step",
                 "hold_consistent")
+"""Options of an :class:`ATCDriver` that the ``atc`` section sets (every vehicle-design driver
+copies them all)."""
 
 
 def subsolver_from_settings(settings: Mapping[str, Any]) -> SubSolver:
@@ -117,12 +119,12 @@ def driver_from_settings(settings: Mapping[str, Any], seed: int = 0,
     progress : bool
         Progress lines on stderr.
     """
-    options = {key: settings[key] for key in _DRIVER_KEYS}
+    options = {key: settings[key] for key in DRIVER_KEYS}
     options["patience"] = "auto" if settings["patience"] is None else int(settings["patience"])
     for key in ("max_iter", "inner_max_iter"):
         options[key] = int(options[key])
     options["hold_consistent"] = bool(options["hold_consistent"])
-    for key in set(_DRIVER_KEYS) - {"scheme", "order", "max_iter", "inner_max_iter",
+    for key in set(DRIVER_KEYS) - {"scheme", "order", "max_iter", "inner_max_iter",
                                      "hold_consistent"}:
         if options[key] is None and key == "weight_step":
             continue
