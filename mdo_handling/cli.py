@@ -141,7 +141,7 @@ def _run_summary(run_dir: Path) -> dict[str, Any]:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     out = api.run_study(args.study, args.out, args.profile, args.seed, args.quiet,
-                        resume=args.resume, force=args.force)
+                        resume=args.resume, force=args.force, workers=args.workers)
     if not args.quiet:
         print(f"run folder: {out}", file=sys.stderr)
     if args.json:
@@ -367,6 +367,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--profile", help="apply a named profile of the study (e.g. fast)")
     p.add_argument("--seed", type=int, help="override the study's seed")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
+    p.add_argument("--workers", type=int, default=1, metavar="N",
+                   help="local worker processes computing the study's independent units "
+                   "side by side (default 1: serial; the same results for any N); under "
+                   "`mpirun -n K` the K ranks are the workers")
     again = p.add_mutually_exclusive_group()
     again.add_argument("--resume", action="store_true",
                        help="continue the interrupted or failed run of this study in --out, "

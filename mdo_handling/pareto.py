@@ -20,6 +20,7 @@ from components.vehicle_metrics.components import VehicleMetricsGroup
 from components.vehicle_metrics.parameters import ALL_INPUTS
 from mdo_handling.ga import GADriver
 from mdo_handling.om_reports import problem_reports
+from mdo_handling.parallel.execution import problem_comm
 from mdo_handling.population import bounds
 from mdo_handling.variables import variable
 
@@ -79,7 +80,8 @@ def build_problem(
     if mode not in OBJECTIVE_MODES:
         raise ValueError(f"objective mode {mode!r}; allowed: {', '.join(OBJECTIVE_MODES)}")
     n = pop_size
-    prob = om.Problem(reports=problem_reports())
+    prob = om.Problem(reports=problem_reports(),
+                      comm=problem_comm())
     model = prob.model
     ivc = om.IndepVarComp()
     box = bounds(names, "optimization")

@@ -88,11 +88,23 @@ class Progress:
         text = (f"{self._context} | GA generation {gen}/{max_gen}, best {best_text}, "
                 f"feasible {summary['feasible']}/{summary['pop_size']}"
                 + (f", ETA {eta:.0f} s" if gen > 1 else ""))
+        self.status(text, last=gen >= max_gen)
+
+    def status(self, text: str, last: bool = False) -> None:
+        """Show ``text`` as the live status line (a terminal), or as a plain line at most
+        every :data:`PIPE_INTERVAL_S` seconds (a pipe; always when ``last``).
+
+        A worker process's progress (:class:`mdo_handling.parallel.local.Relay`) sends its
+        status texts here, to the parent's progress.
+        """
+        if self.quiet:
+            return
+        now = time.perf_counter()
         if self.terminal:
             width = shutil.get_terminal_size((120, 20)).columns - 1
             self._out.write("\r\033[K" + f"{self._elapsed()} {text}"[:width])
             self._live = True
-        elif now - self._last_plain >= PIPE_INTERVAL_S or gen >= max_gen:
+        elif now - self._last_plain >= PIPE_INTERVAL_S or last:
             self._out.write(f"{self._elapsed()} {text}\n")
             self._last_plain = now
         self._out.flush()
@@ -126,6 +138,16 @@ def running(quiet: bool = False) -> Iterator[Progress]:
     finally:
         _ACTIVE.pop()
         progress.close()
+
+
+@contextlib.contextmanager
+def using(progress: Progress) -> Iterator[Progress]:
+    """Make ``progress`` the active one (a worker's relay to its parent) while inside."""
+    _ACTIVE.append(progress)
+    try:
+        yield progress
+    finally:
+        _ACTIVE.pop()
 
 
 def report_generation(summary: Mapping[str, Any], max_gen: int) -> None:

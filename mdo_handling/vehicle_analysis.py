@@ -24,6 +24,7 @@ from components.vehicle_metrics.steady_state import UNDERSTEER_TERMS
 from components.vehicle_metrics.time_response import overshoot_percent, step_steer
 from mdo_handling import ATTRIBUTES
 from mdo_handling.om_reports import problem_reports
+from mdo_handling.parallel.execution import problem_comm
 from mdo_handling.vehicle import Vehicle, load_vehicle
 
 
@@ -41,7 +42,8 @@ def run_vehicle(vehicle: Vehicle, metrics: list[Any]) -> dict[str, Any]:
     InfeasibleDesignError
         If the vehicle is unstable or unphysical for the model (with the reason).
     """
-    prob = om.Problem(reports=problem_reports())
+    prob = om.Problem(reports=problem_reports(),
+                      comm=problem_comm())
     prob.model.add_subsystem("vehicle", VehicleMetricsGroup(metrics=metrics, vec_size=1),
                              promotes=["*"])
     prob.setup()

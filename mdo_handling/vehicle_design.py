@@ -67,6 +67,7 @@ from mdo_handling.atc import (
 )
 from mdo_handling.atc import settings as atc_settings
 from mdo_handling.om_reports import problem_reports
+from mdo_handling.parallel.execution import problem_comm
 from mdo_handling.study import StudyError
 from mdo_handling.study import schema as s
 from mdo_handling.study.design_section import (
@@ -420,7 +421,8 @@ class VehicleDesignSetup:
         spec = self._vehicle_spec({}, {n: _units(n) for n in names})
         if not scored:
             spec.scored = self.metrics_scored_all
-        prob = om.Problem(reports=problem_reports())
+        prob = om.Problem(reports=problem_reports(),
+                          comm=problem_comm())
         prob.model.add_subsystem("vehicle", VehicleElementGroup(spec=spec, vec_size=1))
         with _quiet_unitless():
             prob.setup()
@@ -451,7 +453,8 @@ class VehicleDesignSetup:
             The axle's element specifications (default: those of the hierarchy).
         """
         specs = self.axle_specs[axle] if specs is None else specs
-        prob = om.Problem(reports=problem_reports())
+        prob = om.Problem(reports=problem_reports(),
+                          comm=problem_comm())
         prob.model.add_subsystem("kin", KinematicsElementGroup(spec=specs["kinematics"]))
         prob.model.add_subsystem("comp", ComplianceElementGroup(spec=specs["compliance"]))
         prob.setup()
@@ -531,7 +534,8 @@ def recorded_problem(model: om.Group, driver: Any, folder: Any = None) -> om.Pro
 
     OpenMDAO's reports follow ``--reports``; the unitless-units notice is silenced.
     """
-    prob = om.Problem(model, driver=driver, reports=problem_reports())
+    prob = om.Problem(model, driver=driver, reports=problem_reports(),
+                      comm=problem_comm())
     if folder is not None:
         driver.add_recorder(om.SqliteRecorder(str(folder.path("cases.sql"))))
     with _quiet_unitless():

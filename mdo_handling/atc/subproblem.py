@@ -26,6 +26,7 @@ from mdo_handling.atc.hierarchy import Element, Hierarchy
 from mdo_handling.atc.model import ElementGroup
 from mdo_handling.atc.penalty import ALPenaltyComp
 from mdo_handling.om_reports import problem_reports
+from mdo_handling.parallel.execution import problem_comm
 
 
 @dataclass
@@ -99,7 +100,8 @@ class ElementSubproblem:
                                  upper=con.upper, equals=con.equals, units=con.units)
         model.add_objective("atc.objective")
 
-        self.problem = om.Problem(model, driver=driver, reports=problem_reports())
+        self.problem = om.Problem(model, driver=driver, reports=problem_reports(),
+                                  comm=problem_comm())
         self.problem.setup()
         self.problem.final_setup()
         self.penalty = model.atc

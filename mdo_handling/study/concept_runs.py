@@ -3,12 +3,14 @@
 Each concept (a brand, a trade-off weight set) is one call of
 :func:`mdo_handling.vehicle_all_in_one.run_design` (the study's ``design.method``, and the
 all-in-one yardstick when ``design.all_in_one.compare`` asks for it) on the study's shared
-``design``
-section with its own objective and its own seed. As each concept finishes, its result is
-written to ``concepts/<slug>.json`` (atomically) and ``status.json`` records the step, so a
-run interrupted between concepts (Ctrl-C) leaves the finished concepts readable and says
-which they are. The ATC history (``history.csv``) and recorder database (``cases.sql``) of
-a concept go to ``concepts/<slug>/``.
+``design`` section with its own objective and its own seed. As each concept finishes, its
+result is written to ``concepts/<slug>.json`` (atomically) and ``status.json`` records the
+step, so a run interrupted between concepts (Ctrl-C) leaves the finished concepts readable
+and says which they are. The concepts are independent units
+(:func:`mdo_handling.parallel.run_units`): with ``--workers N`` or under ``mpirun`` they
+run side by side, and the parent (rank 0) writes their files. The ATC history
+(``history.csv``) and recorder database (``cases.sql``) of a concept go to
+``concepts/<slug>/``.
 """
 
 from __future__ import annotations
@@ -70,9 +72,8 @@ def run_concepts(study: Any, folder: Any, progress: Callable[[str], None],
     objectives : mapping
         Concept name -> objective (the contract's ``{"kind": "goal", ...}``).
     """
+    from mdo_handling.parallel import Unit, run_units
     from mdo_handling.reporting.concepts import slug
-    from mdo_handling.runfolder import RunFolder
-    from mdo_handling.vehicle_all_in_one import run_design
 
     names = list(objectives)
     slugs = [slug(n) for n in names]
@@ -80,28 +81,36 @@ def run_concepts(study: Any, folder: Any, progress: Callable[[str], None],
         raise ValueError(f"concept names {names} give clashing file names {slugs}")
     seeds = concept_seeds(study.seed, names)
     results: dict[str, dict[str, Any]] = {}
+    todo: list[Unit] = []
     for k, (name, s) in enumerate(zip(names, slugs, strict=True)):
         kept = _finished_concept(folder, s, name, seeds[name], objectives[name])
         if kept is not None:
             progress(f"concept {k + 1}/{len(names)}: {name} finished before, kept")
             results[name] = kept
             continue
-        progress(f"concept {k + 1}/{len(names)}: {name} (seed {seeds[name]})")
         if folder.resuming:  # an interrupted attempt's history and recorder start over
             shutil.rmtree(folder.root / "concepts" / s, ignore_errors=True)
-        sub = RunFolder(folder.root / "concepts" / s)
+        todo.append(Unit(key=name, function=design_concept,
+                         args=(study.data["design"], dict(objectives[name]), seeds[name]),
+                         subfolder=f"concepts/{s}", label=name,
+                         announce=f"concept {k + 1}/{len(names)}: {name} (seed {seeds[name]})"))
 
-        def tagged(message: str, name: str = name) -> None:
-            progress(f"{name}: {message}")
-
-        res = run_design(study.data["design"], dict(objectives[name]), seed=seeds[name],
-                         progress=tagged, folder=sub)
-        folder.write_json(f"concepts/{s}.json", {"name": name, "seed": seeds[name],
-                                                 "objective": objectives[name],
-                                                 "result": res})
+    def write(unit: Unit, res: dict[str, Any]) -> None:
+        name = unit.key
+        folder.write_json(f"concepts/{slug(name)}.json", {
+            "name": name, "seed": seeds[name], "objective": objectives[name], "result": res})
         folder.step_done(f"concept {name}")
-        results[name] = res
-    return results
+
+    results.update(run_units(todo, folder, progress, write))
+    return {name: results[name] for name in names}
+
+
+def design_concept(design: Mapping[str, Any], objective: Mapping[str, Any], seed: int, *,
+                   progress: Callable[[str], None], folder: Any) -> dict[str, Any]:
+    """One concept's design (the unit of :func:`run_concepts`, run wherever it is sent)."""
+    from mdo_handling.vehicle_all_in_one import run_design
+
+    return run_design(design, dict(objective), seed=seed, progress=progress, folder=folder)
 
 
 def _finished_concept(folder: Any, slug: str, name: str, seed: int,

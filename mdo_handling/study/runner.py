@@ -28,6 +28,7 @@ def run_study(
     quiet: bool = False,
     resume: bool = False,
     force: bool = False,
+    workers: int = 1,
 ) -> Path:
     """Validate and run a study; write everything into one run folder; return its path.
 
@@ -38,21 +39,86 @@ def run_study(
     interrupted (Ctrl-C, SIGTERM) or failed run is marked as such and leaves only complete
     files behind; ``resume`` continues it, keeping the units it finished
     (:func:`mdo_handling.runfolder.open_run_folder` says what is refused).
+
+    ``workers`` local processes compute the study's independent units side by side; a run
+    started by ``mpirun -n K`` distributes them over the ranks instead, rank 0 owning the
+    folder (:mod:`mdo_handling.parallel`). The results are those of a serial run.
     """
+    from mdo_handling.parallel import execution
+
+    settings = _settings(workers)
+    with execution.executing(settings) as settings:
+        if settings.comm is not None:
+            return _run_mpi(settings, file, out, profile, seed, quiet, resume, force)
+        return _run(file, out, profile, seed, quiet, resume, force)
+
+
+def _settings(workers: int) -> Any:
+    """The run's parallel settings: ``--workers`` checked, the MPI world if any."""
+    from mdo_handling.parallel import execution, mpi
+
+    workers = execution.check_workers(workers)
+    outer = execution.active()
+    if outer is not None:  # a study inside a study (bandwidth) keeps the outer settings
+        return outer
+    try:
+        comm = mpi.world()
+    except mpi.MPIUnavailableError as exc:
+        raise StudyError([Problem("mpirun", None, "", str(exc))]) from None
+    if comm is not None and workers != 1:
+        raise StudyError([Problem("--workers", None, "workers",
+                                  f"--workers {workers} under mpirun with {comm.size} ranks: "
+                                  "the ranks are the workers; leave --workers at 1")])
+    return execution.Execution(workers=workers, comm=comm)
+
+
+def _run_mpi(settings: Any, file, out, profile, seed, quiet, resume, force) -> Path:
+    """Rank 0 runs the study as :func:`_run`; the other ranks follow it with scratch
+    folders (they compute their units and send them to rank 0)."""
+    import tempfile
+
+    from mdo_handling.progress import running
+    from mdo_handling.runfolder import RunFolder
+    from mdo_handling.study import KINDS
+
+    comm = settings.comm
+    if settings.root:
+        return _run(file, out, profile, seed, quiet, resume, force, comm=comm)
+    refused = comm.bcast(None, root=0)  # rank 0 opened its folder (or refused it)
+    if refused:
+        raise SystemExit(2)  # rank 0 reports why
+    study = load_study(file, profile, seed)
+    with tempfile.TemporaryDirectory(prefix=f"mdo-handling-rank{comm.rank}-") as tmp, \
+            running(True) as progress:
+        KINDS[study.kind].run(study, RunFolder(tmp), progress)
+    return Path(out if out is not None else default_run_folder(file))
+
+
+def _run(file, out, profile, seed, quiet, resume, force, comm: Any = None) -> Path:
+    """Run a study into its folder (this process owns it)."""
     from mdo_handling import provenance as prov
+    from mdo_handling.parallel import execution
     from mdo_handling.progress import running
     from mdo_handling.runfolder import open_run_folder
     from mdo_handling.study import KINDS
 
-    study = load_study(file, profile, seed)
-    kind = KINDS[study.kind]
-    if kind.run is None:
-        raise StudyError([Problem(str(file), None, "kind",
-                                  f"study kind {study.kind!r} cannot be run")])
-    provenance = prov.collect(study, profile)
-    expanded = {**study.data, "_source": str(study.file), "_profile": profile}
-    folder = open_run_folder(out if out is not None else default_run_folder(file), expanded,
-                             resume=resume, force=force)
+    try:
+        study = load_study(file, profile, seed)
+        kind = KINDS[study.kind]
+        if kind.run is None:
+            raise StudyError([Problem(str(file), None, "kind",
+                                      f"study kind {study.kind!r} cannot be run")])
+        provenance = prov.collect(study, profile)
+        provenance["parallel"] = execution.current().describe()
+        expanded = {**study.data, "_source": str(study.file), "_profile": profile}
+        folder = open_run_folder(out if out is not None else default_run_folder(file),
+                                 expanded, resume=resume, force=force)
+    except BaseException as exc:
+        if comm is not None:
+            comm.bcast(f"{type(exc).__name__}: {exc}", root=0)
+        raise
+    if comm is not None:
+        comm.bcast(None, root=0)
     folder.annotate("provenance", provenance)
     with running(quiet) as progress:  # a study inside a study keeps the outer clock
         try:
