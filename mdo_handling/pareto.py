@@ -20,7 +20,7 @@ from components.vehicle_metrics.components import VehicleMetricsGroup
 from components.vehicle_metrics.parameters import ALL_INPUTS
 from mdo_handling.ga import GADriver
 from mdo_handling.om_reports import problem_reports
-from mdo_handling.parallel.execution import problem_comm
+from mdo_handling.parallel.execution import population_comm, population_share, problem_comm
 from mdo_handling.population import bounds
 from mdo_handling.variables import variable
 
@@ -54,7 +54,7 @@ def select_by_goal_programming(
 
 def build_problem(
     base: dict[str, np.ndarray], names: Sequence[str], metrics: Sequence[Any],
-    reference: np.ndarray, mode: str, pop_size: int, **ga_options: Any,
+    reference: np.ndarray, mode: str, pop_size: int, comm: Any = None, **ga_options: Any,
 ) -> om.Problem:
     """Return a set-up Problem: the GA over ``names`` with objectives of ``mode``.
 
@@ -79,9 +79,9 @@ def build_problem(
     """
     if mode not in OBJECTIVE_MODES:
         raise ValueError(f"objective mode {mode!r}; allowed: {', '.join(OBJECTIVE_MODES)}")
-    n = pop_size
-    prob = om.Problem(reports=problem_reports(),
-                      comm=problem_comm())
+    comm = population_comm() if comm is None else comm
+    n = population_share(pop_size, comm)  # the model's rows: this rank's share
+    prob = om.Problem(reports=problem_reports(), comm=problem_comm())
     model = prob.model
     ivc = om.IndepVarComp()
     box = bounds(names, "optimization")
@@ -106,8 +106,9 @@ def build_problem(
     n_obj = len(metrics) if mode == "metrics" else len(ATTRIBUTES)
     # GADriver needs at least one reference direction per objective (ValueError otherwise);
     # a small population (pop_size < n_obj) still gets n_obj directions
-    ga_options.setdefault("n_ref_dirs", max(n, n_obj))
-    prob.driver = GADriver(vectorized=True, pop_size=n, disp=False, **ga_options)
+    ga_options.setdefault("n_ref_dirs", max(pop_size, n_obj))
+    prob.driver = GADriver(vectorized=True, pop_size=pop_size, rows_per_run=n, disp=False,
+                           population_comm=comm, **ga_options)
     prob.setup()
     for name, value in base.items():
         if name not in names:

@@ -178,7 +178,7 @@ PROBLEMS = {
 
 
 def make_problem(kind: str, driver: om.Driver, vec_size: int = 1, n_var: int = 2,
-                 n_obj: int = 2) -> om.Problem:
+                 n_obj: int = 2, comm=None) -> om.Problem:
     """Build and set up a Problem for one analytic test problem.
 
     Parameters
@@ -191,9 +191,11 @@ def make_problem(kind: str, driver: om.Driver, vec_size: int = 1, n_var: int = 2
         Population rows of the model (1 for a per-individual model).
     n_var, n_obj : int
         Design variables per individual; objectives (DTLZ2 only).
+    comm : mpi4py.MPI.Comm, optional
+        The Problem's communicator (``MPI.COMM_SELF`` for one model per rank under MPI).
     """
     cls, lower, upper = PROBLEMS[kind]
-    prob = om.Problem(reports=False)
+    prob = om.Problem(reports=False, comm=comm)
     comp = cls(vec_size=vec_size, n_var=n_var, n_obj=n_obj)
     prob.model.add_subsystem("p", comp)
     if np.ndim(lower):  # per-variable bounds, the same for every individual

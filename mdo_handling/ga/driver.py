@@ -8,6 +8,18 @@ ask-and-tell loop (:mod:`mdo_handling.ga.engine`). With ``vectorized=True`` one 
 evaluates a whole generation (see :mod:`mdo_handling.ga.layout` for the contract);
 otherwise each individual is one model run, so any OpenMDAO model works.
 
+Under MPI the rows of each generation can be split over ranks: every rank holds the same
+Problem (each on its own ``MPI.COMM_SELF``) and the same driver, with the option
+``population_comm`` the communicator of those ranks; each rank evaluates its slice of the
+rows, the responses are gathered everywhere (:mod:`mdo_handling.ga.evaluation`), and every
+rank takes the GA's decisions on the same gathered population with the same seed, so the
+run equals the one-rank run bit for bit. Build the model with
+``rows_per_run = ceil(pop_size / ranks)`` population rows so that each rank evaluates only
+its share. (OpenMDAO's own route, a Problem spanning the ranks split by ``_setup_comm`` as
+``SimpleGADriver(run_parallel=True)`` does, needs PETSc's distributed vectors for any
+Problem on more than one rank; this driver takes that route too when the Problem's
+communicator has several ranks and ``run_parallel`` is on.)
+
 Options, stopping criteria, recording and the vectorization contract: ``docs/ga.md``.
 """
 
@@ -86,6 +98,8 @@ class GADriver(Driver):
         self.ga_result: GAResult | None = None
         self.pareto: dict = {}
         self._case_msg = ""
+        self._population_comm = None
+        self.population_split: dict = {}
 
     def _declare_options(self):
         d = self.options.declare
@@ -100,6 +114,15 @@ class GADriver(Driver):
           desc="'auto' = GA (1 objective), NSGA-II (2-3), NSGA-III (more).")
         d("vectorized", default=False, types=bool,
           desc="The model evaluates pop_size individuals per run (population leading axis).")
+        d("rows_per_run", default=None, types=int, allow_none=True, lower=1,
+          desc="Vectorized: the model's population rows, if fewer than pop_size (a generation "
+               "then takes several model runs; under MPI, ceil(pop_size / ranks)).")
+        d("run_parallel", default=True, types=bool,
+          desc="Under MPI, split each generation's rows over the Problem's ranks (each rank "
+               "its own model copy); the decisions are the same on every rank.")
+        d("population_comm", default=None, allow_none=True,
+          desc="An mpi4py communicator whose ranks (each with this Problem on its own "
+               "COMM_SELF) share each generation's rows; None: the Problem's own ranks.")
         d("seed", default=0, types=int, allow_none=True,
           desc="Seed of every random choice of the run (None draws fresh entropy).")
         d("elite_count", default=None, types=int, allow_none=True, lower=0,
@@ -149,6 +172,26 @@ class GADriver(Driver):
     def _get_name(self):
         return "GADriver"
 
+    def _setup_comm(self, comm):
+        """One model per rank: with ``run_parallel`` and several ranks, the Problem's
+        communicator shares the populations and the model gets a one-rank communicator."""
+        self._population_comm = None
+        if self.options["run_parallel"] and comm is not None and getattr(comm, "size", 1) > 1:
+            self._population_comm = comm
+            return comm.Split(comm.rank)
+        return comm
+
+    def _rows_per_run(self) -> int:
+        """Individuals per model run."""
+        opts = self.options
+        if not opts["vectorized"]:
+            return 1
+        rows = opts["rows_per_run"] or opts["pop_size"]
+        if rows > opts["pop_size"]:
+            raise ValueError(f"GADriver: rows_per_run={rows} exceeds pop_size="
+                             f"{opts['pop_size']}; allowed: 1 to pop_size")
+        return rows
+
     def _get_recorder_metadata(self, case_name):
         meta = super()._get_recorder_metadata(case_name)
         meta["msg"] = self._case_msg
@@ -157,8 +200,8 @@ class GADriver(Driver):
     # ---------------------------------------------------------------------------------------
     def _check_population_axis(self):
         """With ``vectorized=True`` each un-indexed design variable's source has leading
-        dimension ``pop_size``."""
-        pop = self.options["pop_size"]
+        dimension ``rows_per_run`` (default ``pop_size``)."""
+        pop = self._rows_per_run()
         model = self._problem().model
         for name, meta in self._designvars.items():
             if meta.get("indices") is not None:
@@ -166,8 +209,9 @@ class GADriver(Driver):
             shape = model._var_allprocs_abs2meta["output"][meta["source"]]["shape"]
             if not shape or shape[0] != pop:
                 raise ValueError(
-                    f"GADriver(vectorized=True, pop_size={pop}): design variable '{name}' has "
-                    f"shape {shape}; its leading (population) dimension must be {pop}."
+                    f"GADriver(vectorized=True, rows per model run {pop}): design variable "
+                    f"'{name}' has shape {shape}; its leading (population) dimension must be "
+                    f"{pop} (pop_size, or rows_per_run when given)."
                 )
 
     def _initial_population(self, layout: GenomeLayout, rng: np.random.Generator):
@@ -262,8 +306,7 @@ class GADriver(Driver):
         self.result.reset()
         self._check_for_missing_objective()
         opts = self.options
-        pop_size = opts["pop_size"]
-        rows = pop_size if opts["vectorized"] else 1
+        rows = self._rows_per_run()
         if opts["vectorized"]:
             self._check_population_axis()
         scaler = self._autoscaler
@@ -278,7 +321,8 @@ class GADriver(Driver):
         seed = opts["seed"]
         rng = np.random.default_rng(seed)
         X0, n_warm = self._initial_population(layout, rng)
-        evaluator = ModelEvaluator(self, layout)
+        evaluator = ModelEvaluator(self, layout, opts["population_comm"]
+                                   or self._population_comm)
         self._archive = Archive(layout.n_obj, layout.n_con)
         self._n_extra_runs = 0
         penalty = opts["constraint_handling"] == "penalty"
@@ -334,6 +378,10 @@ class GADriver(Driver):
                  "stop_reason": stop, "n_warm_start": n_warm}
         self._record_state(layout, self._best_x, final, always=True)
         result.n_model_runs = evaluator.n_model_runs + self._n_extra_runs
+        comm = evaluator.comm
+        self.population_split = {"ranks": 1 if comm is None else int(comm.size),
+                                 "rows_per_run": rows,
+                                 "bytes_gathered": evaluator.bytes_gathered}
         if opts["run_folder"] is not None:
             result.files = write_run_folder(result, opts["run_folder"])
         self.ga_result = result

@@ -10,6 +10,13 @@ constraint value) are never passed on as NaN: the individual's objectives and co
 are replaced by finite values and an extra inequality column ``evaluation_failed`` is set
 to :data:`FAILED_VIOLATION`, so every constraint-handling rule ranks it behind any design
 that evaluated.
+
+Population split over MPI ranks: with a communicator of ``K`` ranks, each rank evaluates
+one contiguous slice of the rows (:func:`row_slices`) on its own copy of the model, the
+slices' responses are gathered on every rank (``allgather``), and the rest (failure
+filling, the GA's decisions) runs on the whole population identically everywhere. A row's
+responses do not depend on the rows evaluated beside it (the model is vectorized row by
+row), so the gathered population equals the one-rank evaluation bit for bit.
 """
 
 from __future__ import annotations
@@ -62,17 +69,50 @@ class ModelEvaluator:
         The driver owning the model (its design-variable vector and response getters).
     layout : GenomeLayout
         Column layout; ``layout.rows`` individuals per model run.
+    comm : mpi4py.MPI.Comm, optional
+        Ranks sharing each population (every rank holds the same driver and model); None
+        evaluates every row here.
     """
 
-    def __init__(self, driver, layout: GenomeLayout):
+    def __init__(self, driver, layout: GenomeLayout, comm=None):
         self.driver = driver
         self.layout = layout
+        self.comm = comm if comm is not None and comm.size > 1 else None
         self.n_model_runs = 0
         self.n_evaluations = 0
+        self.bytes_gathered = 0
+        self._own_runs = 0
 
     def __call__(self, X: np.ndarray) -> Evaluation:
         """Evaluate the rows of ``X`` (driver-scaled genome, shape ``(n, n_var)``)."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
+        n = X.shape[0]
+        if self.comm is None:
+            F, G, H, Fm, Cm, failed = self._evaluate(X)
+        else:
+            F, G, H, Fm, Cm, failed = self._evaluate_split(X)
+        self.n_evaluations += n
+        G[failed, -1] = FAILED_VIOLATION
+        for arr in (F, G, H, Fm, Cm):
+            bad = ~np.isfinite(arr)
+            if bad.any():
+                good = arr[np.isfinite(arr)]
+                arr[bad] = good.max() if good.size else 0.0
+        return Evaluation(F, G, H, Fm, Cm, failed)
+
+    def _evaluate_split(self, X: np.ndarray) -> tuple[np.ndarray, ...]:
+        """This rank's slice of ``X`` evaluated here, the others gathered from their ranks."""
+        comm = self.comm
+        start, stop = row_slices(X.shape[0], comm.size)[comm.rank]
+        mine = self._evaluate(X[start:stop])
+        parts = comm.allgather(mine)
+        self.bytes_gathered += sum(int(a.nbytes) for part in parts for a in part)
+        self.n_model_runs = int(comm.allreduce(self._own_runs))
+        return tuple(np.concatenate([part[k] for part in parts]) for k in range(6))
+
+    def _evaluate(self, X: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Raw responses of the rows of ``X`` (no failure filling), in chunks of the model's
+        population size."""
         lay, rows = self.layout, self.layout.rows
         n = X.shape[0]
         F = np.empty((n, lay.n_obj))
@@ -89,14 +129,7 @@ class ModelEvaluator:
             res = self._run(chunk)
             sl = slice(start, start + m)
             F[sl], G[sl, :-1], H[sl], Fm[sl], Cm[sl], failed[sl] = (r[:m] for r in res)
-        self.n_evaluations += n
-        G[failed, -1] = FAILED_VIOLATION
-        for arr in (F, G, H, Fm, Cm):
-            bad = ~np.isfinite(arr)
-            if bad.any():
-                good = arr[np.isfinite(arr)]
-                arr[bad] = good.max() if good.size else 0.0
-        return Evaluation(F, G, H, Fm, Cm, failed)
+        return F, G, H, Fm, Cm, failed
 
     def _run(self, chunk: np.ndarray):
         drv, lay = self.driver, self.layout
@@ -110,6 +143,7 @@ class ModelEvaluator:
             drv._problem().model._clear_iprint()
             ok = False
         self.n_model_runs += 1
+        self._own_runs += 1
         F = lay.split_rows(drv.get_objective_values(), lay.obj_blocks, lay.n_obj)
         Fm = lay.split_rows(drv.get_objective_values(driver_scaling=False), lay.obj_blocks,
                             lay.n_obj)
@@ -124,3 +158,14 @@ class ModelEvaluator:
         if not ok:
             failed[:] = True
         return F, G, H, Fm, Cm, failed
+
+
+def row_slices(n: int, size: int) -> list[tuple[int, int]]:
+    """Contiguous ``(start, stop)`` row ranges of ``n`` rows over ``size`` ranks.
+
+    The first ``n % size`` ranks get one row more (``numpy.array_split``'s rule); a rank
+    may get none.
+    """
+    base, extra = divmod(int(n), int(size))
+    bounds = np.cumsum([0] + [base + (r < extra) for r in range(size)])
+    return [(int(bounds[r]), int(bounds[r + 1])) for r in range(size)]

@@ -111,15 +111,20 @@ def problem_comm() -> Any:
     """The ``comm=`` of an ``om.Problem`` this package builds: None without MPI, else
     ``MPI.COMM_SELF``.
 
-    Under ``mpirun`` OpenMDAO gives a Problem ``MPI.COMM_WORLD`` by default, and its setup
-    is collective over the ranks; the ranks of a run compute different units, so each
-    Problem lives on its own rank unless it splits a population (:func:`population_comm`).
+    Under ``mpirun`` (a run, or any process the launcher started) OpenMDAO gives a
+    Problem ``MPI.COMM_WORLD`` by default; its setup is collective over the ranks (and a
+    Problem on several ranks needs PETSc). The ranks of a run compute different units, so
+    each Problem lives on its own rank; a GA splits its generations over the unit's ranks
+    through the driver's ``population_comm`` (:func:`population_comm`).
     """
-    if current().comm is None and not _UNIT_COMMS:
-        return None
-    from mdo_handling.parallel.mpi import self_comm
+    from mdo_handling.parallel.mpi import launched_ranks, self_comm
 
-    return self_comm()
+    if current().comm is None and not _UNIT_COMMS and launched_ranks() <= 1:
+        return None
+    try:
+        return self_comm()
+    except ImportError:  # mpirun without mpi4py: OpenMDAO runs without MPI too
+        return None
 
 
 def population_comm() -> Any:
