@@ -42,7 +42,8 @@ class Unit:
     args : tuple
         Positional arguments (picklable).
     subfolder : str or None
-        The unit's folder relative to the run folder (``concepts/mini``), or None.
+        The unit's folder relative to the run folder (``concepts/mini``; ``.``: the run
+        folder itself), or None.
     announce : str
         Progress line printed when the unit starts (``concept 2/5: MINI (seed 42)``).
     label : str
@@ -140,4 +141,4 @@ def compute_detached(unit: Unit, progress: Callable[[str], None]) -> tuple[Any,
 def write_files(folder: Any, unit: Unit, files: dict[str, bytes]) -> None:
     """Write a detached unit's files into its sub-folder of the run folder, atomically."""
     for rel, data in files.items():
-        folder.write_bytes(f"{unit.subfolder}/{rel}", data)
+        folder.write_bytes(rel if unit.subfolder == "." else f"{unit.subfolder}/{rel}", data)

@@ -72,12 +72,9 @@ def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
 
 def run(study, folder, progress) -> dict[str, Any]:
     """Run the GA for each objective set and pick one Pareto design per brand."""
-    import openmdao.api as om
 
     from components.brand_scoring import attributes
-    from mdo_handling.ga import run_ga
     from mdo_handling.market import load_market
-    from mdo_handling.pareto import build_problem, select_by_goal_programming
     from mdo_handling.population import evaluate_metrics
     from mdo_handling.registry import metric_definitions
     from mdo_handling.vehicle import load_vehicle
@@ -115,41 +112,62 @@ def run(study, folder, progress) -> dict[str, Any]:
                    for b, t, w in zip(brands, targets, weights, strict=True)},
         "metric_pairs": sec["metric_pairs"], "ga": dict(sec["ga"]), "modes": {},
     }
-    for mode in sec["objectives"]:
-        progress(f"GA with the {mode} as objectives: pop {sec['ga']['pop_size']}, "
-                 f"{sec['ga']['max_gen']} generations")
-        t0 = time.perf_counter()
-        prob = build_problem(base, names, metrics, reference, mode, sec["ga"]["pop_size"],
-                             max_gen=sec["ga"]["max_gen"])
-        # one recorder case per generation (the GA's best member; the population summary
-        # as the case's msg), so om.CaseReader shows the whole GA run
-        prob.driver.add_recorder(om.SqliteRecorder(str(folder.path(f"cases_{mode}.sql"))))
-        ga = run_ga(prob, seed=study.seed)
-        prob.cleanup()
-        # the GA's Pareto set: the whole first front of the final population, catalogue
-        # units (build_problem's design variables carry no driver scaling)
-        X = np.column_stack([ga.pareto_designs[n] for n in names])
-        seconds = time.perf_counter() - t0
-        pm = evaluate_metrics(base, names, X, metrics)
-        keep = ~pm.infeasible
-        X, values = X[keep], pm.values[keep]
-        A = attributes(values, reference, metrics)
-        picks, dev = select_by_goal_programming(A, targets, weights)
-        K = values / reference
-        results["modes"][mode] = {
-            "ga": {"algorithm": ga.algorithm, "generations": ga.n_generations,
-                   "evaluations": ga.n_evaluations, "stop_reason": ga.stop_reason,
-                   "seconds": seconds},
-            "pareto_size": int(X.shape[0]),
-            "designs": X.tolist(), "metrics": values.tolist(), "normalized": K.tolist(),
-            "attributes": A.tolist(),
-            "picks": {b: {"index": int(i), "goal_deviation": float(dev[k, i]),
-                          "attributes": dict(zip(ATTRS, A[i].tolist(), strict=True)),
-                          "design": dict(zip(names, X[i].tolist(), strict=True))}
-                      for k, (b, i) in enumerate(zip(brands, picks, strict=True))},
-        }
-        progress(f"{mode}: {X.shape[0]} Pareto designs in {seconds:.1f} s")
+    from mdo_handling.parallel import Unit, run_units
+
+    units = [Unit(key=mode, function=pareto_mode, subfolder=".", label=mode,
+                  args=(base, names, metrics, reference, mode, dict(sec["ga"]), study.seed,
+                        targets, weights, brands),
+                  announce=f"GA with the {mode} as objectives: pop {sec['ga']['pop_size']}, "
+                           f"{sec['ga']['max_gen']} generations")
+             for mode in sec["objectives"]]
+    results["modes"] = run_units(units, folder, progress, lambda unit, res: None)
     return results
+
+
+def pareto_mode(base, names, metrics, reference, mode: str, ga: dict[str, Any], seed: int,
+                targets: np.ndarray, weights: np.ndarray, brands: list[str], *,
+                progress, folder) -> dict[str, Any]:
+    """One objective set's GA and its goal-programming picks (a unit of :func:`run`: the
+    two sets are independent; under MPI with more ranks than sets a GA splits its
+    generations over its unit's ranks)."""
+    import openmdao.api as om
+
+    from components.brand_scoring import attributes
+    from mdo_handling.ga import run_ga
+    from mdo_handling.pareto import build_problem, select_by_goal_programming
+    from mdo_handling.population import evaluate_metrics
+
+    t0 = time.perf_counter()
+    prob = build_problem(base, names, metrics, reference, mode, ga["pop_size"],
+                         max_gen=ga["max_gen"])
+    # one recorder case per generation (the GA's best member; the population summary
+    # as the case's msg), so om.CaseReader shows the whole GA run
+    prob.driver.add_recorder(om.SqliteRecorder(str(folder.path(f"cases_{mode}.sql"))))
+    result = run_ga(prob, seed=seed)
+    prob.cleanup()
+    # the GA's Pareto set: the whole first front of the final population, catalogue
+    # units (build_problem's design variables carry no driver scaling)
+    X = np.column_stack([result.pareto_designs[n] for n in names])
+    seconds = time.perf_counter() - t0
+    pm = evaluate_metrics(base, names, X, metrics)
+    keep = ~pm.infeasible
+    X, values = X[keep], pm.values[keep]
+    A = attributes(values, reference, metrics)
+    picks, dev = select_by_goal_programming(A, targets, weights)
+    K = values / reference
+    progress(f"{X.shape[0]} Pareto designs in {seconds:.1f} s")
+    return {
+        "ga": {"algorithm": result.algorithm, "generations": result.n_generations,
+               "evaluations": result.n_evaluations, "stop_reason": result.stop_reason,
+               "seconds": seconds},
+        "pareto_size": int(X.shape[0]),
+        "designs": X.tolist(), "metrics": values.tolist(), "normalized": K.tolist(),
+        "attributes": A.tolist(),
+        "picks": {b: {"index": int(i), "goal_deviation": float(dev[k, i]),
+                      "attributes": dict(zip(ATTRS, A[i].tolist(), strict=True)),
+                      "design": dict(zip(names, X[i].tolist(), strict=True))}
+                  for k, (b, i) in enumerate(zip(brands, picks, strict=True))},
+    }
 
 
 def _catalogue_value(vehicle, name: str) -> float:
