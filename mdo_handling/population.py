@@ -94,7 +94,7 @@ class PopulationMetrics:
 def evaluate_metrics(
     base: dict[str, np.ndarray], names: Sequence[str], values: np.ndarray,
     metrics: Sequence[Any], batch_size: int = 256,
-    progress: Callable[[str], None] | None = None, workers: int = 1,
+    progress: Callable[[str], None] | None = None, workers: int = 1, comm: Any = None,
 ) -> PopulationMetrics:
     """Evaluate the metric plugins ``metrics`` for every design, in vectorized batches.
 
@@ -115,6 +115,10 @@ def evaluate_metrics(
     workers : int
         Processes evaluating batches in parallel (``fork``); 1 evaluates in this process.
         The result does not depend on it.
+    comm : mpi4py.MPI.Comm, optional
+        MPI ranks sharing the batches (batch ``b`` on rank ``b % size``, gathered on every
+        rank; every rank of ``comm`` must call with the same designs). The result does not
+        depend on it.
     """
     values = np.atleast_2d(np.asarray(values, dtype=float))
     n = values.shape[0]
@@ -124,7 +128,12 @@ def evaluate_metrics(
     reasons: dict[str, np.ndarray] = {}
     starts = list(range(0, n, batch_size))
     jobs = [(base, list(names), values[s:s + batch_size], list(metrics)) for s in starts]
-    if workers > 1 and len(jobs) > 1:
+    if comm is not None and comm.size > 1 and len(jobs) > 1:
+        mine = [(b, _evaluate_batch(*jobs[b])) for b in range(comm.rank, len(jobs), comm.size)]
+        gathered = dict(pair for part in comm.allgather(mine) for pair in part)
+        _collect((gathered[b] for b in range(len(jobs))), starts, n, out, bad, reasons,
+                 progress)
+    elif workers > 1 and len(jobs) > 1:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 

@@ -135,6 +135,13 @@ def population_comm() -> Any:
     return problem_comm()
 
 
+def work_comm() -> Any:
+    """The ranks sharing the work at hand under MPI: the current unit's communicator, or
+    the run's world outside units; None without MPI (or on one rank)."""
+    comm = _UNIT_COMMS[-1] if _UNIT_COMMS else current().comm
+    return comm if comm is not None and comm.size > 1 else None
+
+
 def population_share(pop_size: int, comm: Any) -> int:
     """Model rows per rank for a generation of ``pop_size`` split over ``comm``
     (``ceil(pop_size / size)``; ``pop_size`` without a communicator)."""

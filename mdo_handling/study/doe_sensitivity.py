@@ -110,6 +110,18 @@ def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
     checks.unique(ctx, (*keypath, "variables"), sec["variables"], "variable")
 
 
+def batch_workers(section_workers: int) -> tuple[int, Any]:
+    """Processes and MPI ranks evaluating the DOE's batches: the section's ``workers``, or
+    the run's ``--workers`` when the section leaves it at 1; the unit's (or the run's) MPI
+    ranks under ``mpirun``."""
+    from mdo_handling.parallel.execution import current, work_comm
+
+    comm = work_comm()
+    if comm is not None:
+        return 1, comm
+    return (section_workers if section_workers > 1 else current().workers), None
+
+
 def run(study, folder, progress) -> dict[str, Any]:
     """Sample, evaluate every metric, correlate and (optionally) compute Sobol' indices."""
     from mdo_handling.population import bounds, evaluate_metrics
@@ -133,8 +145,9 @@ def run(study, folder, progress) -> dict[str, Any]:
     progress(f"DOE: {len(designs)} Sobol' designs of {len(names)} variables, "
              f"{len(ids)} metrics")
     t0 = time.perf_counter()
+    workers, comm = batch_workers(sec["workers"])
     pm = evaluate_metrics(base, names, designs, metrics, sec["batch_size"], progress,
-                          sec["workers"])
+                          workers, comm)
     doe_seconds = time.perf_counter() - t0
     r, varies = spearman_matrix(pm.values)
     pairs = strong_pairs(r, ids, sec["threshold"])
@@ -152,7 +165,8 @@ def run(study, folder, progress) -> dict[str, Any]:
         "constant_metrics": [i for i, v in zip(ids, varies, strict=True) if not v],
         "spearman": r.tolist(),
         "strong_pairs": pairs,
-        "timing": {"doe_seconds": doe_seconds, "workers": sec["workers"],
+        "timing": {"doe_seconds": doe_seconds, "workers": workers,
+                   "mpi_ranks": 1 if comm is None else int(comm.size),
                    "designs_per_second": len(designs) / max(doe_seconds, 1e-9)},
         "metric_ranges": {i: [float(np.nanmin(pm.column(i))), float(np.nanmax(pm.column(i)))]
                           for i in ids},
@@ -167,7 +181,7 @@ def run(study, folder, progress) -> dict[str, Any]:
 
         def func(x: np.ndarray) -> np.ndarray:
             out = evaluate_metrics(base, names, x.T, metrics, sec["batch_size"],
-                                   workers=sec["workers"])
+                                   workers=workers, comm=comm)
             counter["infeasible"] += int(out.infeasible.sum())
             counter["designs"] += x.shape[1]
             # an infeasible design has no metric; it enters the variance at the DOE mean
