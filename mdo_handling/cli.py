@@ -21,6 +21,7 @@ from typing import Any
 
 from mdo_handling import ATTRIBUTES, __version__, api, strict_json
 from mdo_handling.atomic import write_atomic
+from mdo_handling.parallel.mpi import world_rank
 from mdo_handling.registry import PluginError
 from mdo_handling.reporting.tables import text_table
 from mdo_handling.runfolder import Terminated
@@ -142,6 +143,8 @@ def _run_summary(run_dir: Path) -> dict[str, Any]:
 def _cmd_run(args: argparse.Namespace) -> int:
     out = api.run_study(args.study, args.out, args.profile, args.seed, args.quiet,
                         resume=args.resume, force=args.force, workers=args.workers)
+    if world_rank() != 0:  # under mpirun, rank 0 reports the run
+        return EXIT_OK
     if not args.quiet:
         print(f"run folder: {out}", file=sys.stderr)
     if args.json:

@@ -53,6 +53,14 @@ def world() -> Any:
     return comm if comm.size > 1 else None
 
 
+def world_rank() -> int:
+    """This process's rank in ``MPI.COMM_WORLD`` when mpi4py is in use (else 0)."""
+    import sys
+
+    mpi = sys.modules.get("mpi4py.MPI")
+    return 0 if mpi is None else int(mpi.COMM_WORLD.rank)
+
+
 def self_comm() -> Any:
     """``MPI.COMM_SELF`` (one rank), for Problems that must not span the world."""
     from mpi4py import MPI
