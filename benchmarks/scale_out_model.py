@@ -63,23 +63,28 @@ def model_cost(n: int = 2048) -> float:
     return (time.perf_counter() - t0) / n
 
 
-def ga_generation_cost(pop: int, n_obj: int = 20) -> float:
-    """Seconds per generation of NSGA-III's own work at population ``pop`` (free model)."""
+def ga_generation_cost(pop: int, n_obj: int = 20, generations: int = 4) -> float:
+    """Seconds per generation of NSGA-III's own work at population ``pop`` (a model that
+    costs nothing): the median gap between the driver's generation reports, so the set-up
+    (reference directions, the Problem) is left out."""
     from mdo_handling.ga import GADriver
     from mdo_handling.ga.analytic import make_problem
+    from mdo_handling.progress import Progress, using
 
-    times = []
-    for gens in (1, 3):
-        driver = GADriver(vectorized=True, pop_size=pop, max_gen=gens, seed=1, disp=False,
-                          algorithm="nsga3", ref_dirs="das-dennis" if pop < 21 else "energy")
-        prob = make_problem("dtlz2", driver, vec_size=pop, n_var=n_obj + 4, n_obj=n_obj)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            t0 = time.perf_counter()
-            prob.run_driver()
-        times.append(time.perf_counter() - t0)
-        prob.cleanup()
-    return (times[1] - times[0]) / 2
+    stamps: list[float] = []
+
+    class Clock(Progress):
+        def generation(self, summary, max_gen):
+            stamps.append(time.perf_counter())
+
+    driver = GADriver(vectorized=True, pop_size=pop, max_gen=generations, seed=1,
+                      disp=False, algorithm="nsga3")
+    prob = make_problem("dtlz2", driver, vec_size=pop, n_var=n_obj + 4, n_obj=n_obj)
+    with warnings.catch_warnings(), using(Clock(quiet=True)):
+        warnings.simplefilter("ignore")
+        prob.run_driver()
+    prob.cleanup()
+    return float(np.median(np.diff(stamps)))
 
 
 def fit_power(ns, ts) -> tuple[float, float]:
