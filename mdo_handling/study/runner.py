@@ -46,10 +46,11 @@ def run_study(
     """
     from mdo_handling.parallel import execution
 
+    nested = execution.active() is not None  # a study run by another (bandwidth)
     settings = _settings(workers)
     with execution.executing(settings) as settings:
         if settings.comm is not None:
-            return _run_mpi(settings, file, out, profile, seed, quiet, resume, force)
+            return _run_mpi(settings, file, out, profile, seed, quiet, resume, force, nested)
         return _run(file, out, profile, seed, quiet, resume, force)
 
 
@@ -72,9 +73,15 @@ def _settings(workers: int) -> Any:
     return execution.Execution(workers=workers, comm=comm)
 
 
-def _run_mpi(settings: Any, file, out, profile, seed, quiet, resume, force) -> Path:
+def _run_mpi(settings: Any, file, out, profile, seed, quiet, resume, force,
+             nested: bool = False) -> Path:
     """Rank 0 runs the study as :func:`_run`; the other ranks follow it with scratch
-    folders (they compute their units and send them to rank 0)."""
+    folders (they compute their units and send them to rank 0).
+
+    A study run by another (``nested``: ``bandwidth`` reads the ``results.json`` of the
+    studies it runs) gets, on the other ranks, its folder inside the outer run's scratch
+    folder, with the ``results.json`` every rank computed alike.
+    """
     import tempfile
 
     from mdo_handling.progress import running
@@ -88,6 +95,11 @@ def _run_mpi(settings: Any, file, out, profile, seed, quiet, resume, force) -> P
     if refused:
         raise SystemExit(2)  # rank 0 reports why
     study = load_study(file, profile, seed)
+    if nested:  # out lies in the outer run's scratch folder of this rank
+        folder = RunFolder(Path(out))
+        with running(True) as progress:
+            folder.write_json("results.json", KINDS[study.kind].run(study, folder, progress))
+        return folder.root
     with tempfile.TemporaryDirectory(prefix=f"mdo-handling-rank{comm.rank}-") as tmp, \
             running(True) as progress:
         KINDS[study.kind].run(study, RunFolder(tmp), progress)
