@@ -118,6 +118,7 @@ def test_row_slices_cover_the_rows_once_in_order(n, size):
 
 # -- same answer -------------------------------------------------------------------------
 @pytest.mark.slow
+@pytest.mark.xdist_group("scale_out")  # one xdist worker: the serial run is made once
 def test_workers_2_gives_the_serial_values(serial, tmp_path, monkeypatch):
     study, expected = serial
     messages = []
@@ -141,6 +142,7 @@ def test_workers_2_gives_the_serial_values(serial, tmp_path, monkeypatch):
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("scale_out")
 @needs_mpi
 def test_mpirun_2_gives_the_serial_values(serial, tmp_path):
     study, expected = serial
