@@ -48,6 +48,8 @@ class Unit:
         Progress line printed when the unit starts (``concept 2/5: MINI (seed 42)``).
     label : str
         Prefix of the unit's own progress lines (``MINI``).
+    kwargs : dict
+        Further keyword arguments of ``function`` (picklable).
     """
 
     key: str
