@@ -61,9 +61,17 @@ def _compute(unit: Unit) -> tuple[Any, dict[str, bytes]]:
         return compute_detached(unit, relay)
 
 
+PRELOAD = ("numpy", "scipy.optimize", "openmdao.api", "pymoo.core.problem",
+           "mdo_handling.vehicle_all_in_one", "mdo_handling.pareto")
+"""Modules the fork server imports once, so that every worker forked from it starts warm."""
+
+
 def _context() -> Any:
-    methods = multiprocessing.get_all_start_methods()
-    return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(["__main__", *PRELOAD])
+    return ctx
 
 
 def _drain(queue: Any, progress: Callable[[str], None]) -> None:
