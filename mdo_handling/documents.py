@@ -26,9 +26,12 @@ from __future__ import annotations
 import gc
 import re
 import warnings
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import yaml
 
@@ -45,6 +48,8 @@ class ParserLimits:
     max_aliases: int = 100
     max_alias_nodes: int = 10_000
 
+
+T = TypeVar("T")
 
 LIMITS = ParserLimits()
 """The limits in force (README: "Limits of the parser")."""
@@ -63,19 +68,9 @@ _FLOAT = re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
 class _Loader(_BaseLoader):  # type: ignore[misc,valid-type]
     """The safe loader whose float resolver also takes ``1e-6`` (YAML 1.2 core schema).
 
-    The tag of a plain scalar depends on its text only, so it is looked up once per distinct
-    text (a large file repeats its values); the cache is per loader, i.e. per file.
+    The tag of a plain scalar depends on its text only; :class:`_Builder` resolves each
+    distinct text once per file.
     """
-
-    def resolve(self, kind: type, value: Any, implicit: Any) -> str:
-        """Return the tag of a node (plain scalars through a per-file cache)."""
-        if kind is not yaml.ScalarNode or not implicit[0]:
-            return super().resolve(kind, value, implicit)
-        cache = self.__dict__.setdefault("_tags", {})
-        tag = cache.get(value)
-        if tag is None:
-            tag = cache[value] = super().resolve(kind, value, implicit)
-        return tag
 
 
 _Loader.yaml_implicit_resolvers = {
@@ -115,7 +110,6 @@ class _Frame:
         "keypath",
         "merge",
         "merges",
-        "seen",
         "start",
         "value",
     )
@@ -126,7 +120,6 @@ class _Frame:
         self.start, self.deepest = start, depth
         self.key: Any = _NO_KEY
         self.merge = False
-        self.seen: dict[Any, int] = {}
         self.merges: list[dict] = []
 
 
@@ -149,15 +142,31 @@ class _Builder:
         self.anchors: dict[str, tuple[Any, int, int] | None] = {}
         self.expanded = 0  # nodes of the expanded document so far
         self.aliases = self.alias_nodes = 0
+        self.plain: dict[str, tuple[str, Any]] = {}  # plain text -> (tag, value)
 
     def _fail(self, event: Any, message: str, keypath: tuple = ()) -> StudyError:
         return _problem(self.file, event.start_mark.line + 1, message, keypath)
 
     def _scalar(self, event: Any) -> tuple[str, Any]:
-        """The tag and the value of a scalar event."""
+        """The tag and the value of a scalar event.
+
+        A plain scalar's tag and value depend on its text alone, and every value a safe
+        scalar tag constructs is immutable, so each distinct plain text is resolved and
+        constructed once per file (:attr:`plain`); a quoted scalar without a tag is text.
+        """
         tag = event.tag
         if tag is None or tag == "!":
+            if not event.implicit[0]:
+                return _STR, event.value
+            hit = self.plain.get(event.value)
+            if hit is not None:
+                return hit
             tag = self.loader.resolve(yaml.ScalarNode, event.value, event.implicit)
+            hit = self.plain[event.value] = self._construct(event, tag)
+            return hit
+        return self._construct(event, tag)
+
+    def _construct(self, event: Any, tag: str) -> tuple[str, Any]:
         if tag == _STR or tag == _MERGE_TAG:
             return tag, event.value
         construct = self.loader.yaml_constructors.get(tag)
@@ -194,14 +203,14 @@ class _Builder:
                 frame.key, frame.merge = "<<", True
                 return
             try:
-                first = frame.seen.get(value)
+                given = value in frame.value
             except TypeError:  # an alias of a collection used as a key
                 raise self._fail(event, "a key must be a scalar", frame.keypath) from None
-            if first is not None:
+            if given:
+                first = self.lines.get((*frame.keypath, value), "?")
                 raise _problem(self.file, line, f"duplicate key {value!r} (lines {first} "
                                f"and {line}): each key may be given once",
                                (*frame.keypath, value))
-            frame.seen[value] = line
             frame.key = value
             self.lines.setdefault((*frame.keypath, value), line)
             return
@@ -244,12 +253,13 @@ class _Builder:
 
     def run(self) -> Any:
         """Consume the event stream; return the document's data (None if empty)."""
-        loader = self.loader
+        get_event = self.loader.get_event
+        setdefault = self.lines.setdefault
         stack: list[_Frame] = []
         root: Any = None
         documents = 0
         while True:
-            event = loader.get_event()
+            event = get_event()
             kind = type(event)
             top = stack[-1] if stack else None
             if kind is yaml.ScalarEvent:
@@ -257,6 +267,21 @@ class _Builder:
                 tag, value = self._scalar(event)
                 if event.anchor is not None:
                     self.anchors[event.anchor] = (value, 1, 0)
+                elif top is not None and tag != _MERGE_TAG and not top.merge:
+                    # the common case, inline: an item, a key or a value
+                    container = top.value
+                    if container.__class__ is list:
+                        setdefault((*top.keypath, len(container)), event.start_mark.line + 1)
+                        container.append(value)
+                        continue
+                    if top.key is not _NO_KEY:
+                        container[top.key] = value
+                        top.key = _NO_KEY
+                        continue
+                    if value not in container:  # a new key (a duplicate goes on below)
+                        top.key = value
+                        setdefault((*top.keypath, value), event.start_mark.line + 1)
+                        continue
                 scalar, merge_key = True, tag == _MERGE_TAG
             elif kind is yaml.AliasEvent:
                 value = self._alias(event, stack)
@@ -395,14 +420,76 @@ def parse_text(text: str) -> Any:
         loader.dispose()
 
 
+_SHARED: ContextVar[dict | None] = ContextVar("mdo_handling_shared_reads", default=None)
+
+
+@contextmanager
+def shared_reads() -> Iterator[None]:
+    """Within the block, :func:`load_document` reads and validates each file once.
+
+    A study is validated as written and with each profile merged, and each validation
+    loads the files it references (a market file, a vehicle): inside this block a file
+    (same path, size and modification time) validated against the same declaration is
+    not read again; the same result (or the same :class:`StudyError`) is returned.
+    Callers must not change the returned data. Blocks nest (the outermost one holds the
+    cache). :func:`reused` caches other results computed from a file the same way.
+    """
+    if _SHARED.get() is not None:
+        yield
+        return
+    token = _SHARED.set({})
+    try:
+        yield
+    finally:
+        _SHARED.reset(token)
+
+
+def reused(tag: Any, file: str | Path, compute: Callable[[], T]) -> T:
+    """``compute()``, done once per ``tag`` and file inside :func:`shared_reads`.
+
+    ``tag`` names what is computed from the file (an object kept alive, compared by
+    identity: a declaration, a loader function); the file is known by its resolved path,
+    size and modification time. A :class:`StudyError` is remembered and raised again.
+    Outside the block, ``compute()`` is simply called.
+    """
+    cache = _SHARED.get()
+    if cache is None:
+        return compute()
+    try:
+        stat = Path(file).stat()
+        key = (id(tag), str(Path(file).resolve()), stat.st_size, stat.st_mtime_ns)
+    except (OSError, ValueError):
+        return compute()
+    hit = cache.get(key)
+    if hit is not None and hit[0] is tag:
+        if isinstance(hit[1], StudyError):
+            raise StudyError(hit[1].problems)
+        return hit[1]
+    try:
+        out = compute()
+    except StudyError as exc:
+        cache[key] = (tag, exc)
+        raise
+    cache[key] = (tag, out)
+    return out
+
+
 def load_document(file: str | Path, declaration: schema.Field) -> dict[str, Any]:
-    """Read and validate a YAML data file against ``declaration``; raise :class:`StudyError`."""
+    """Read and validate a YAML data file against ``declaration``; raise :class:`StudyError`.
+
+    Inside :func:`shared_reads`, a file already loaded against ``declaration`` is not read
+    again (:func:`reused`).
+    """
     file = Path(file)
+    return reused(declaration, file, lambda: _load_document(file, declaration))
+
+
+def _load_document(file: Path, declaration: schema.Field) -> dict[str, Any]:
     data, lines = read_yaml(file)
     ctx = schema.Context(str(file), lines, file.parent.resolve())
     out = schema.validate(data, declaration, ctx)
     if ctx.problems:
         raise StudyError(ctx.problems)
     for warning in ctx.warnings:
-        warnings.warn(str(warning), schema.InputWarning, stacklevel=2)
+        warnings.warn(str(warning), schema.InputWarning, stacklevel=3)
     return out

@@ -152,6 +152,9 @@ class Context:
     warnings: list[Problem] = field(default_factory=list)
     max_problems: int = 100
     suppressed: int = 0
+    memo: dict[tuple, tuple] | None = None
+    """Validated containers shared between validations (see :func:`validate`): a study and
+    its profiles merged over it share every subtree a profile does not change."""
 
     @property
     def full(self) -> bool:
@@ -214,11 +217,35 @@ def validate(value: Any, f: Field, ctx: Context, keypath: tuple = ()) -> Any:
     """Validate ``value`` against ``f``; return it with defaults filled and paths resolved.
 
     Problems are appended to ``ctx.problems``; the caller raises :class:`StudyError`.
+
+    With ``ctx.memo`` (a dict shared by several validations, e.g. a study and each of its
+    profiles merged over it), a mapping or list already validated against ``f`` at
+    ``keypath`` is not validated again: its result is reused and its problems and warnings
+    are recorded again. The result of a container depends on the container, its declaration
+    (whose ``check`` sees only the validated value) and its key path alone, so this is the
+    same as validating it again, without the cost of every profile revalidating the whole
+    study (and reloading its referenced files).
     """
-    before = len(ctx.problems)
+    container = value.__class__ is dict or value.__class__ is list
+    if not container and f.check is None:
+        return _validate(value, f, ctx, keypath)
+    memo = ctx.memo if container else None
+    if memo is not None:
+        key = (id(value), id(f), keypath)
+        hit = memo.get(key)
+        if hit is not None and hit[0] is value and hit[1] is f:
+            ctx.problems.extend(hit[3])
+            ctx.warnings.extend(hit[4])
+            return hit[2]
+    before, warned = len(ctx.problems), len(ctx.warnings)
     out = _validate(value, f, ctx, keypath)
     if f.check is not None and len(ctx.problems) == before:
         f.check(out, ctx, keypath)
+    if memo is not None:
+        # the value and the declaration are kept, so their ids cannot be reused
+        memo[key] = (value, f, out,
+                     ctx.problems[before:] if len(ctx.problems) > before else (),
+                     ctx.warnings[warned:] if len(ctx.warnings) > warned else ())
     return out
 
 
@@ -233,6 +260,11 @@ def _validate(value: Any, f: Field, ctx: Context, keypath: tuple) -> Any:
     kind = f.kind
     if kind == "any":
         return value
+    if kind == "number" and value.__class__ is float and f.choices is None:
+        # the common case first: a finite float within its bounds
+        if (value - value == 0.0 and (f.minimum is None or value >= f.minimum)
+                and (f.maximum is None or value <= f.maximum)):
+            return value
     if kind in ("number", "integer"):
         ok = isinstance(value, int | float) and not isinstance(value, bool)
         if not ok or (kind == "integer" and isinstance(value, float)
@@ -301,6 +333,13 @@ def _validate_section(value: Any, f: Field, ctx: Context, keypath: tuple) -> Any
     fields = f.fields or {}
     out: dict[str, Any] = {}
     for key, v in value.items():
+        sub = fields.get(key) if key.__class__ is str else None
+        if (sub is not None and v.__class__ is float and sub.kind == "number"
+                and sub.check is None and sub.choices is None and v - v == 0.0
+                and (sub.minimum is None or v >= sub.minimum)
+                and (sub.maximum is None or v <= sub.maximum)):
+            out[key] = v  # the common case inline: a finite float within its bounds
+            continue
         if key not in fields:
             close = [] if ctx.full else difflib.get_close_matches(str(key), list(fields), n=1)
             hint = f"; did you mean {close[0]!r}?" if close else ""

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from collections import ChainMap
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from mdo_handling.documents import load_document, read_yaml
+from mdo_handling.documents import load_document, read_yaml, shared_reads
 from mdo_handling.schema import Problem, StudyError
 from mdo_handling.study import schema
 from mdo_handling.study.kinds import KINDS, SCHEMA_VERSION, StudyKind, register_kind
@@ -119,13 +121,23 @@ def _profiles(data: dict, ctx: schema.Context) -> dict[str, dict]:
     return out
 
 
-def _profile_lines(lines: dict[tuple, int], name: str) -> dict[tuple, int]:
-    """The line map of a study with profile ``name`` merged: its keys at the profile's lines."""
-    merged = dict(lines)
-    for keypath, line in lines.items():
-        if keypath[:2] == ("profiles", name) and len(keypath) > 2:
-            merged[keypath[2:]] = line
-    return merged
+def _profile_lines(lines: Mapping[tuple, int], name: str, keys: list[tuple]
+                   ) -> Mapping[tuple, int]:
+    """The line map of a study with profile ``name`` merged: its keys at the profile's lines.
+
+    ``keys`` are the study's key paths under ``profiles.<name>``; the result is a view of
+    ``lines`` (not a copy) with those keys moved to the top level.
+    """
+    return ChainMap({keypath[2:]: lines[keypath] for keypath in keys}, lines)
+
+
+def _profile_keys(lines: Mapping[tuple, int]) -> dict[Any, list[tuple]]:
+    """Profile name -> the key paths under ``profiles.<name>`` (one pass over the map)."""
+    out: dict[Any, list[tuple]] = {}
+    for keypath in lines:
+        if len(keypath) > 2 and keypath[0] == "profiles":
+            out.setdefault(keypath[1], []).append(keypath)
+    return out
 
 
 def load_study(file: str | Path, profile: str | None = None, seed: int | None = None
@@ -163,19 +175,26 @@ def load_study(file: str | Path, profile: str | None = None, seed: int | None = 
                 f"{', '.join(map(str, profiles)) or '(none)'}")
     declaration = kind.top_level()
     expanded = {}
-    for name in (None, *profiles):
-        merged = data if name is None else _deep_merge(data, profiles[name])
-        if seed is not None:
-            merged = {**merged, "seed": seed}
-        view = schema.Context(str(file), lines if name is None else _profile_lines(
-            lines, name), ctx.base_dir)
-        result = schema.validate(merged, declaration, view)
-        if seed is not None:
-            view.problems = [p if p.key != "seed" else Problem("--seed", None, "seed",
-                                                                 p.message)
-                             for p in view.problems]
-        ctx.problems += [p for p in view.problems if p not in ctx.problems]
-        expanded[name] = result
+    memo: dict[tuple, tuple] = {}
+    profile_keys = _profile_keys(lines) if profiles else {}
+    with shared_reads():
+        for name in (None, *profiles):
+            merged = data if name is None else _deep_merge(data, profiles[name])
+            if seed is not None:
+                merged = {**merged, "seed": seed}
+            view = schema.Context(str(file), lines if name is None else _profile_lines(
+                lines, name, profile_keys.get(name, [])), ctx.base_dir, memo=memo)
+            result = schema.validate(merged, declaration, view)
+            if seed is not None:
+                view.problems = [p if p.key != "seed" else Problem("--seed", None, "seed",
+                                                                     p.message)
+                                 for p in view.problems]
+            known = set(ctx.problems)
+            for p in view.problems:
+                if p not in known:
+                    known.add(p)
+                    ctx.problems.append(p)
+            expanded[name] = result
     if ctx.problems:
         raise StudyError(ctx.problems)
     return Study(file=file.resolve(), kind=kind.name, data=expanded[profile], profile=profile)

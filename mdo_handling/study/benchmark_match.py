@@ -56,9 +56,11 @@ SECTION = s.section(
 
 def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
     """The benchmark file loads and has the matched metrics; weights name them; Table 17."""
+    from mdo_handling.documents import reused
     from mdo_handling.study import checks
 
-    bench = checks.loaded(ctx, lambda: load_benchmark(sec["benchmark"]))
+    bench = checks.loaded(ctx, lambda: reused(load_benchmark, sec["benchmark"],
+                                              lambda: load_benchmark(sec["benchmark"])))
     if bench is not None:
         checks.unique(ctx, (*keypath, "metrics"), sec["metrics"], "metric")
         checks.known(ctx, (*keypath, "metrics"), sec["metrics"], list(bench["metrics"]),

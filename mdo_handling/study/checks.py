@@ -25,6 +25,19 @@ def loaded(ctx: Context, load: Callable[[], Any]) -> Any:
         return None
 
 
+LISTED = 20
+"""At most this many allowed names are listed in a message (a market file may hold
+thousands of brands); close matches are looked for among at most 100 times as many."""
+
+
+def listing(names: Sequence[Any] | Mapping[Any, Any], limit: int = LISTED) -> str:
+    """``names`` joined by commas, cut after ``limit`` with the count of the rest."""
+    names = list(names)
+    shown = ", ".join(map(str, names[:limit])) or "(none)"
+    rest = len(names) - limit
+    return shown if rest <= 0 else f"{shown}, ... ({rest} more)"
+
+
 def unique(ctx: Context, keypath: tuple, names: Sequence[Any], what: str) -> None:
     """Record every name given twice in ``names`` (a list at ``keypath``)."""
     seen: set[Any] = set()
@@ -44,12 +57,21 @@ def known(ctx: Context, keypath: tuple, names: Sequence[Any] | Mapping[Any, Any]
     import difflib
 
     pairs = names.items() if isinstance(names, Mapping) else enumerate(names)
+    try:
+        members: set[Any] | Sequence[Any] = set(allowed)
+    except TypeError:  # unhashable names
+        members = allowed
     for slot, name in pairs:
-        if name not in allowed:
-            close = difflib.get_close_matches(str(name), list(map(str, allowed)), n=1)
+        try:
+            found = name in members
+        except TypeError:
+            found = False
+        if not found:
+            close = ([] if ctx.full or len(allowed) > LISTED * 100 else
+                     difflib.get_close_matches(str(name), list(map(str, allowed)), n=1))
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             ctx.add((*keypath, slot), f"unknown {what} {name!r}{hint}; allowed: "
-                    f"{', '.join(map(str, allowed)) or '(none)'}{note}")
+                    f"{listing(allowed)}{note}")
 
 
 def market_brands(ctx: Context, keypath: tuple, market_file: str, brands: list[str],
@@ -58,9 +80,11 @@ def market_brands(ctx: Context, keypath: tuple, market_file: str, brands: list[s
 
     Returns the :class:`~mdo_handling.market.MarketData` or None if it does not load.
     """
+    from mdo_handling.documents import reused
     from mdo_handling.market import load_market
 
-    market = loaded(ctx, lambda: load_market(market_file))
+    market = loaded(ctx, lambda: reused(load_market, market_file,
+                                        lambda: load_market(market_file)))
     if market is None:
         return None
     allowed = market.brands if not reference_allowed else list(market.ratings)
@@ -79,15 +103,17 @@ def metric_ids(with_attributes_only: bool = False) -> list[str]:
 
 def vehicle_file(ctx: Context, file: str) -> Any:
     """Load (and so check) a vehicle file; None if it does not load."""
+    from mdo_handling.documents import reused
     from mdo_handling.vehicle import load_vehicle
 
-    return loaded(ctx, lambda: load_vehicle(file))
+    return loaded(ctx, lambda: reused(load_vehicle, file, lambda: load_vehicle(file)))
 
 
 def published_file(ctx: Context, file: str | None) -> Any:
     """Load (and so check) a published-concepts file; None without one or on problems."""
     if file is None:
         return None
+    from mdo_handling.documents import reused
     from mdo_handling.study.concept_runs import load_published
 
-    return loaded(ctx, lambda: load_published(file))
+    return loaded(ctx, lambda: reused(load_published, file, lambda: load_published(file)))

@@ -76,8 +76,9 @@ def weight_sets(section: dict[str, Any]) -> dict[str, dict[str, float]]:
     chosen = section["sets"] or list(sets)
     unknown = [n for n in chosen if n not in sets]
     if unknown:
-        raise KeyError(f"max_performance.sets: unknown weight set(s) {', '.join(unknown)}; "
-                       f"allowed: {', '.join(sets)}")
+        from mdo_handling.study.checks import listing
+
+        raise KeyError(f"unknown weight set(s) {listing(unknown)}; allowed: {listing(sets)}")
     return {n: sets[n] for n in chosen}
 
 
