@@ -159,7 +159,10 @@ def _cmd_n2(args: argparse.Namespace) -> int:
 
 def _cmd_report(args: argparse.Namespace) -> int:
     out = api.report_run(args.run_dir)
-    print(f"rebuilt report in {out}", file=sys.stderr)
+    state = _run_summary(Path(out))["state"]
+    print(f"rebuilt report in {out}" if state == "finished" else
+          f"wrote a partial report in {out} (the run is {state}; --resume continues it)",
+          file=sys.stderr)
     if args.json:
         _emit(args, _run_summary(Path(out)), str)
     return EXIT_OK

@@ -138,6 +138,12 @@ def budget_limited(results: Mapping[str, Any]) -> bool:
     return bool(results.get("provenance", {}).get("budget_limited"))
 
 
+def judged(results: Mapping[str, Any]) -> bool:
+    """Whether a report judges its findings: not on a budget-limited run, nor on the
+    partial results of a run that did not finish (``results["partial"]``)."""
+    return not budget_limited(results) and not results.get("partial")
+
+
 def banner_markdown(provenance: Mapping[str, Any]) -> str:
     """Return the budget banner (empty for a full-budget run) as a Markdown block quote."""
     if not provenance.get("budget_limited"):

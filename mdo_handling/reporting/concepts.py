@@ -394,8 +394,8 @@ def write_concept_report(folder: Any, concepts: Mapping[str, Mapping[str, Any]],
                          title: str, targets: Mapping[str, Mapping[str, float]] | None,
                          findings: Sequence[Mapping[str, Any]], intro: str,
                          notes: str = "", published: Mapping[str, Any] | None = None,
-                         published_table: str = "", judged: bool = True
-                         ) -> dict[str, list[str]]:
+                         published_table: str = "", judged: bool = True,
+                         partial: bool = False) -> dict[str, list[str]]:
     """Write every table, figure and ``report.md`` of a set of concepts.
 
     Parameters
@@ -417,6 +417,9 @@ def write_concept_report(folder: Any, concepts: Mapping[str, Mapping[str, Any]],
         from; adds :func:`write_published_comparison`'s tables and section.
     judged : bool
         False for a budget-limited run: the findings are shown but not judged.
+    partial : bool
+        The concepts are those a run that did not finish kept (a partial report): the
+        findings are not judged, for that reason.
 
     Returns
     -------
@@ -498,6 +501,9 @@ def write_concept_report(folder: Any, concepts: Mapping[str, Mapping[str, Any]],
         "\n![attribute spider](figures/attribute_spider.png)\n",
         "\n![attribute chart](figures/attribute_chart.png)\n",
         "\n## Findings\n" if judged else
+        "\n## Findings (not judged: partial report)\n\nThe run did not finish (see the "
+        "banner above): the table shows what the numbers of the finished concepts say, not "
+        "whether the dissertation's finding holds.\n" if partial else
         "\n## Findings (not judged: budget-limited run)\n\nThe budget of this run is below "
         "the study's (see the banner above): the table shows what the numbers say, not "
         "whether the dissertation's finding holds.\n",

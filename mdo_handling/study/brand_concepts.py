@@ -116,7 +116,7 @@ def findings(results: dict[str, Any]) -> list[dict[str, Any]]:
 
 def report(folder, results: dict[str, Any]) -> None:
     """Write Tables 9-11, Figures 14-26, the findings and ``report.md``."""
-    from mdo_handling.provenance import budget_limited
+    from mdo_handling.provenance import judged
     from mdo_handling.reporting.concepts import write_concept_report
     from mdo_handling.reporting.tables import markdown_table
 
@@ -155,8 +155,9 @@ def report(folder, results: dict[str, Any]) -> None:
                          targets={n: o["targets"] for n, o in objectives.items()},
                          findings=found, intro=intro, notes=notes,
                          published=results.get("published"), published_table="Table 9",
-                         judged=not budget_limited(results))
-    folder.write_json("findings.json", [{**f, "judged": not budget_limited(results)}
+                         judged=judged(results),
+                         partial=bool(results.get("partial")))
+    folder.write_json("findings.json", [{**f, "judged": judged(results)}
                                         for f in found])
 
 
@@ -175,5 +176,5 @@ register_objective("brand_concepts", first_objective)
 KIND = register_kind(
     StudyKind("brand_concepts", SECTION, "One chassis concept per brand from market targets "
               "and DNA weights by ATC (case study 1).", shared=["design"], run=run,
-              report=report)
+              partial=True, report=report)
 )

@@ -69,6 +69,10 @@ def run_concepts(study: Any, folder: Any, progress: Callable[[str], None],
         Progress lines.
     objectives : mapping
         Concept name -> objective (the contract's ``{"kind": "goal", ...}``).
+
+    With a folder whose ``collect_only`` is true (a partial report), only the finished
+    concepts are returned and nothing is run; the folder's ``kept`` and ``missing`` lists
+    name the concepts.
     """
     from mdo_handling.reporting.concepts import slug
     from mdo_handling.runfolder import RunFolder
@@ -82,9 +86,15 @@ def run_concepts(study: Any, folder: Any, progress: Callable[[str], None],
     results: dict[str, dict[str, Any]] = {}
     for k, (name, s) in enumerate(zip(names, slugs, strict=True)):
         kept = _finished_concept(folder, s, name, seeds[name], objectives[name])
+        collect_only = getattr(folder, "collect_only", False)  # a partial report
         if kept is not None:
             progress(f"concept {k + 1}/{len(names)}: {name} finished before, kept")
             results[name] = kept
+            if collect_only:
+                folder.kept.append(f"concept {name}")
+            continue
+        if collect_only:
+            folder.missing.append(f"concept {name}")
             continue
         progress(f"concept {k + 1}/{len(names)}: {name} (seed {seeds[name]})")
         if folder.resuming:  # an interrupted attempt's history and recorder start over

@@ -52,6 +52,11 @@ class StudyKind:
     report : callable, optional
         ``report(folder, results)``: writes tables, figures and ``report.md`` from the
         results alone, so that ``mdo-handling report RUN_DIR`` can rebuild them.
+    partial : bool
+        ``run`` keeps finished units and can collect them alone: given a folder whose
+        ``collect_only`` is true (:class:`mdo_handling.study.partial.CollectingFolder`), it
+        computes nothing new and returns the results of the finished units, which
+        ``report`` renders as the partial report of an unfinished run.
     """
 
     name: str
@@ -60,6 +65,7 @@ class StudyKind:
     shared: list[str] = field(default_factory=list)
     run: Callable[..., Any] | None = None
     report: Callable[..., Any] | None = None
+    partial: bool = False
 
     def top_level(self) -> s.Field:
         """Return the declaration of a whole study file of this kind."""

@@ -144,7 +144,7 @@ def findings(results: dict[str, Any]) -> list[dict[str, Any]]:
 
 def report(folder, results: dict[str, Any]) -> None:
     """Write Tables 13-15, Figures 27-34, the findings and ``report.md``."""
-    from mdo_handling.provenance import budget_limited
+    from mdo_handling.provenance import judged
     from mdo_handling.reporting.concepts import write_concept_report
     from mdo_handling.reporting.tables import markdown_table
 
@@ -184,8 +184,9 @@ def report(folder, results: dict[str, Any]) -> None:
                          title="Maximum-performance concepts (case study 2)", targets=None,
                          findings=found, intro=intro, notes=notes,
                          published=results.get("published"), published_table="Table 13",
-                         judged=not budget_limited(results))
-    folder.write_json("findings.json", [{**f, "judged": not budget_limited(results)}
+                         judged=judged(results),
+                         partial=bool(results.get("partial")))
+    folder.write_json("findings.json", [{**f, "judged": judged(results)}
                                         for f in found])
 
 
@@ -193,5 +194,6 @@ register_objective("max_performance", first_objective)
 
 KIND = register_kind(
     StudyKind("max_performance", SECTION, "One maximum-performance concept per trade-off "
-              "weight set by ATC (case study 2).", shared=["design"], run=run, report=report)
+              "weight set by ATC (case study 2).", shared=["design"], run=run,
+              partial=True, report=report)
 )

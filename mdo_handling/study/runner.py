@@ -99,15 +99,26 @@ def write_report(kind: Any, folder: Any, results: dict[str, Any]) -> None:
 
 
 def report_run(run_dir: str | Path) -> Path:
-    """Rebuild the tables, figures and ``report.md`` of a finished run without re-running."""
+    """Rebuild the tables, figures and ``report.md`` of a finished run without re-running.
+
+    A run that did not finish (interrupted, failed) gets its partial report
+    (:func:`mdo_handling.study.partial.write_partial_report`): the finished units, with a
+    banner naming what finished and what did not.
+    """
     from mdo_handling.documents import read_yaml
     from mdo_handling.runfolder import RunFolder, RunLock, previous_status
     from mdo_handling.study import KINDS, ensure_builtin_kinds
+    from mdo_handling.study.partial import UNFINISHED, write_partial_report
 
     ensure_builtin_kinds()  # the lazily registered kinds (their reports) must be known
     run_dir = Path(run_dir)
     expanded = run_dir / "study.expanded.yaml"
     results = run_dir / "results.json"
+    state = (previous_status(run_dir) or {}).get("state")
+    if expanded.is_file() and not results.is_file() and state in UNFINISHED:
+        data, _ = read_yaml(expanded)  # a run that did not finish: its partial report
+        return write_partial_report(run_dir, data if isinstance(data, dict) else {},
+                                    previous_status(run_dir) or {})
     for needed in (expanded, results):
         if not needed.is_file():
             state = (previous_status(run_dir) or {}).get("state") if expanded.is_file() \
