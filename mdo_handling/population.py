@@ -5,11 +5,18 @@ the catalogue's units, e.g. ``mm`` or ``deg/N``); every other input of the vehic
 model keeps the vehicle file's value. The metrics of a population are computed by the
 vehicle-level model (``components.vehicle_metrics.model.evaluate``, vectorized over the
 population) in batches, then by each metric plugin's ``compute``.
+
+A :class:`BatchStore` keeps each finished batch in a run folder, so that a run interrupted
+in the middle of a population (a DOE of thousands of designs) resumes with the batches it
+finished (``--resume``) and gives the same values as an uninterrupted run.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import hashlib
+import io
+import json
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -91,10 +98,82 @@ class PopulationMetrics:
         return self.values[:, self.ids.index(metric_id)]
 
 
+class BatchStore:
+    """The finished batches of one population evaluation, kept in a run folder.
+
+    Batch ``[start, stop)`` of a stage is ``batches/<stage>/<start>-<stop>.npz`` (metric
+    values, infeasible flags and reasons, written atomically as each batch finishes). It
+    carries a fingerprint of everything its values depend on (the vehicle's model inputs,
+    the design columns, the metric ids and the batch's designs, bit for bit), and an
+    earlier run's batch is used again only when the run folder is resuming
+    (``RunFolder.resuming``) and the fingerprint matches; otherwise it is computed anew.
+
+    Parameters
+    ----------
+    folder : RunFolder
+        The run folder.
+    stage : str
+        Name of the evaluation (one folder per stage, e.g. ``doe``, ``sobol_1``).
+    """
+
+    def __init__(self, folder: Any, stage: str):
+        self.folder, self.stage = folder, stage
+        self.kept = 0
+
+    def _name(self, start: int, stop: int) -> str:
+        return f"batches/{self.stage}/{start:08d}-{stop:08d}.npz"
+
+    @staticmethod
+    def fingerprint(common: bytes, values: np.ndarray) -> str:
+        """SHA-256 of the evaluation's common inputs and one batch's designs."""
+        digest = hashlib.sha256(common)
+        digest.update(np.ascontiguousarray(values, dtype=float).tobytes())
+        return digest.hexdigest()
+
+    def load(self, start: int, stop: int, fingerprint: str
+             ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]] | None:
+        """The batch an earlier run finished (None if not resuming, absent or different)."""
+        if not getattr(self.folder, "resuming", False):
+            return None
+        try:
+            with np.load(io.BytesIO(self.folder.path(self._name(start, stop)).read_bytes()),
+                         allow_pickle=False) as data:
+                if str(data["fingerprint"]) != fingerprint:
+                    return None
+                reasons = {k[len("reason_"):]: data[k] for k in data.files
+                           if k.startswith("reason_")}
+                block, flagged = data["values"], data["flagged"]
+        except (OSError, ValueError, KeyError):
+            return None
+        if block.shape[0] != stop - start or flagged.shape != (stop - start,):
+            return None
+        self.kept += 1
+        return block, flagged.astype(bool), {k: v.astype(bool) for k, v in reasons.items()}
+
+    def save(self, start: int, stop: int, fingerprint: str,
+             batch: tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]) -> None:
+        """Keep a finished batch (atomically)."""
+        block, flagged, reasons = batch
+        buf = io.BytesIO()
+        np.savez(buf, fingerprint=np.array(fingerprint), values=block, flagged=flagged,
+                 **{f"reason_{k}": v for k, v in reasons.items()})
+        self.folder.write_bytes(self._name(start, stop), buf.getvalue())
+
+
+def _common_key(base: dict[str, np.ndarray], names: Sequence[str], ids: Sequence[str]
+                ) -> bytes:
+    """The bytes every batch's values depend on besides its designs."""
+    digest = hashlib.sha256(json.dumps([list(names), list(ids), sorted(base)]).encode())
+    for key in sorted(base):
+        digest.update(np.ascontiguousarray(base[key], dtype=float).tobytes())
+    return digest.digest()
+
+
 def evaluate_metrics(
     base: dict[str, np.ndarray], names: Sequence[str], values: np.ndarray,
     metrics: Sequence[Any], batch_size: int = 256,
     progress: Callable[[str], None] | None = None, workers: int = 1,
+    store: BatchStore | None = None,
 ) -> PopulationMetrics:
     """Evaluate the metric plugins ``metrics`` for every design, in vectorized batches.
 
@@ -115,6 +194,9 @@ def evaluate_metrics(
     workers : int
         Processes evaluating batches in parallel (``fork``); 1 evaluates in this process.
         The result does not depend on it.
+    store : BatchStore, optional
+        Keeps each finished batch; when its run folder is resuming, the batches an
+        earlier run finished (with the same inputs) are taken from it, not evaluated.
     """
     values = np.atleast_2d(np.asarray(values, dtype=float))
     n = values.shape[0]
@@ -123,7 +205,26 @@ def evaluate_metrics(
     bad = np.zeros(n, dtype=bool)
     reasons: dict[str, np.ndarray] = {}
     starts = list(range(0, n, batch_size))
-    jobs = [(base, list(names), values[s:s + batch_size], list(metrics)) for s in starts]
+    stops = [min(s + batch_size, n) for s in starts]
+    prints: list[str | None] = [None] * len(starts)
+    kept: dict[int, tuple] = {}
+    if store is not None:
+        common = _common_key(base, names, ids)
+        prints = [store.fingerprint(common, values[s:e]) for s, e in zip(starts, stops,
+                                                                          strict=True)]
+        for i, (s, e) in enumerate(zip(starts, stops, strict=True)):
+            found = store.load(s, e, prints[i])
+            if found is not None:
+                kept[i] = found
+        if kept and progress is not None:
+            progress(f"kept {len(kept)} of {len(starts)} batches finished before")
+    todo = [i for i in range(len(starts)) if i not in kept]
+    jobs = [(base, list(names), values[starts[i]:stops[i]], list(metrics)) for i in todo]
+
+    def ordered(computed: Iterator[tuple]) -> Iterator[tuple[int, tuple, bool]]:
+        for i in range(len(starts)):
+            yield (i, kept[i], False) if i in kept else (i, next(computed), True)
+
     if workers > 1 and len(jobs) > 1:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
@@ -132,10 +233,11 @@ def evaluate_metrics(
                                    mp_context=multiprocessing.get_context("fork"))
         with pool:
             blocks = pool.map(_evaluate_batch, *zip(*jobs, strict=True))
-            _collect(blocks, starts, n, out, bad, reasons, progress)
+            _collect(ordered(iter(blocks)), starts, prints, n, out, bad, reasons, progress,
+                     store)
     else:
-        _collect(map(_evaluate_batch, *zip(*jobs, strict=True)) if jobs else [], starts, n,
-                 out, bad, reasons, progress)
+        blocks = map(_evaluate_batch, *zip(*jobs, strict=True)) if jobs else iter(())
+        _collect(ordered(iter(blocks)), starts, prints, n, out, bad, reasons, progress, store)
     return PopulationMetrics(ids, out, bad, reasons)
 
 
@@ -154,13 +256,19 @@ def _evaluate_batch(base: dict[str, np.ndarray], names: Sequence[str], values: n
     return np.where(flagged[:, None], np.nan, block), flagged, reasons
 
 
-def _collect(blocks, starts: list[int], n: int, out: np.ndarray, bad: np.ndarray,
-             reasons: dict[str, np.ndarray], progress) -> None:
-    for start, (block, flagged, why) in zip(starts, blocks, strict=True):
+def _collect(blocks: Iterator[tuple[int, tuple, bool]], starts: list[int],
+             prints: list[str | None], n: int, out: np.ndarray, bad: np.ndarray,
+             reasons: dict[str, np.ndarray], progress: Callable[[str], None] | None,
+             store: BatchStore | None) -> None:
+    for i, batch, fresh in blocks:
+        block, flagged, why = batch
+        start = starts[i]
         stop = start + block.shape[0]
         out[start:stop] = block
         bad[start:stop] = flagged
         for key, flag in why.items():
             reasons.setdefault(key, np.zeros(n, dtype=bool))[start:stop] = flag
-        if progress is not None:
+        if fresh and store is not None:
+            store.save(start, stop, str(prints[i]), batch)
+        if progress is not None and fresh:
             progress(f"evaluated {stop}/{n} designs")

@@ -108,7 +108,8 @@ def sobol_confidence(result: Any, seed: int, level: float = 0.95,
                      n_resamples: int = 999) -> dict[str, np.ndarray]:
     """Bootstrap confidence intervals of Sobol' indices (``SobolResult.bootstrap``).
 
-    SciPy resamples the stored evaluations (no new model runs) and returns BCa intervals.
+    SciPy resamples the stored evaluations (no new model runs) and returns BCa intervals;
+    the resampling is seeded with ``seed``, so the intervals are reproducible.
     A metric that is constant over the sample has a degenerate bootstrap distribution, for
     which SciPy warns and gives NaN; those NaNs stay (the indices of such a metric are
     dropped by the report anyway) and the warnings are not passed on.
@@ -121,10 +122,18 @@ def sobol_confidence(result: Any, seed: int, level: float = 0.95,
     """
     import warnings
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        warnings.simplefilter("ignore", getattr(stats, "DegenerateDataWarning", UserWarning))
-        boot = result.bootstrap(confidence_level=level, n_resamples=n_resamples)
+    # SobolResult.bootstrap takes no generator: it resamples with NumPy's global one, which
+    # is seeded here (and restored after), so the intervals are the same run to run
+    state = np.random.get_state()  # noqa: NPY002 (the global state SciPy uses)
+    np.random.seed(seed % 2**32)  # noqa: NPY002
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            warnings.simplefilter("ignore", getattr(stats, "DegenerateDataWarning",
+                                                    UserWarning))
+            boot = result.bootstrap(confidence_level=level, n_resamples=n_resamples)
+    finally:
+        np.random.set_state(state)  # noqa: NPY002
     out = {}
     for order in ("first_order", "total_order"):
         ci = getattr(boot, order).confidence_interval

@@ -70,6 +70,22 @@ def test_sobol_indices_of_the_ishigami_function():
                                [(v1 + v13) / var, v2 / var, v13 / var], atol=0.03)
 
 
+def test_sobol_confidence_intervals_are_reproducible():
+    """The bootstrap intervals depend on the seed alone (not NumPy's global state)."""
+    def f(x):
+        return (np.sin(x[0]) + 7.0 * np.sin(x[1]) ** 2)[None, :]
+
+    box = np.array([[-np.pi, np.pi]] * 2)
+    first = sobol_sensitivity(f, box, 64, seed=2)
+    np.random.seed(12345)  # noqa: NPY002 (whatever the global state, the same intervals)
+    again = sobol_sensitivity(f, box, 64, seed=2)
+    for key in ("first_order_low", "first_order_high", "total_order_low",
+                "total_order_high"):
+        np.testing.assert_array_equal(first[key], again[key])
+    assert not np.array_equal(first["total_order_low"],
+                              sobol_sensitivity(f, box, 64, seed=3)["total_order_low"])
+
+
 def test_population_metrics_equal_one_by_one_and_do_not_depend_on_the_batch():
     from components.vehicle_metrics.model import evaluate
     from mdo_handling.api import metric_definitions

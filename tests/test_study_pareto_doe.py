@@ -43,6 +43,10 @@ def test_doe_fast_profile_writes_every_table_and_figure(doe_run):
         "study.expanded.yaml",
         *_tables("dissertation_findings", "sobol_first_order", "sobol_total_order",
                  "spearman", "strong_pairs"),
+        # the finished batches, kept for --resume: the DOE's 256 designs in one batch,
+        # SciPy's Sobol' samples A (32), B (32) and AB (32 x 6 variables), in that order
+        "batches/doe/00000000-00000256.npz", "batches/sobol_1/00000000-00000032.npz",
+        "batches/sobol_2/00000000-00000032.npz", "batches/sobol_3/00000000-00000192.npz",
     ])
     assert _files(doe_run) == expected
     for png in doe_run.glob("figures/*.png"):

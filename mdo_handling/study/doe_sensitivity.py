@@ -1,7 +1,8 @@
 """Study kind ``doe_sensitivity``: Sobol' DOE, metric-vs-metric Spearman, Sobol' indices.
 
 Case study 6 (§5.6, Table 25, Figures 47 and 48): a quasi-random design of experiments over
-Table 25's ranges, every metric evaluated in vectorized batches, the Spearman rank
+Table 25's ranges, every metric evaluated in vectorized batches (each kept in the run
+folder as it finishes, ``batches/``, so ``--resume`` keeps the finished ones), the Spearman rank
 correlation between metrics (target vs target) with ``|r| > 0.6`` highlighted and the table
 of strong pairs; beyond the dissertation, the variance-based (Sobol') sensitivity indices of
 each metric with respect to each design variable. See ``docs/study_pareto_doe.md``.
@@ -112,7 +113,7 @@ def _check(sec: dict[str, Any], ctx: s.Context, keypath: tuple) -> None:
 
 def run(study, folder, progress) -> dict[str, Any]:
     """Sample, evaluate every metric, correlate and (optionally) compute Sobol' indices."""
-    from mdo_handling.population import bounds, evaluate_metrics
+    from mdo_handling.population import BatchStore, bounds, evaluate_metrics
     from mdo_handling.registry import metric_definitions
     from mdo_handling.sensitivity import (
         sobol_design,
@@ -134,7 +135,7 @@ def run(study, folder, progress) -> dict[str, Any]:
              f"{len(ids)} metrics")
     t0 = time.perf_counter()
     pm = evaluate_metrics(base, names, designs, metrics, sec["batch_size"], progress,
-                          sec["workers"])
+                          sec["workers"], store=BatchStore(folder, "doe"))
     doe_seconds = time.perf_counter() - t0
     r, varies = spearman_matrix(pm.values)
     pairs = strong_pairs(r, ids, sec["threshold"])
@@ -163,11 +164,13 @@ def run(study, folder, progress) -> dict[str, Any]:
         n_base = sec["sobol_indices"]["base_samples"]
         progress(f"Sobol' indices: {n_base} x ({len(names)} + 2) designs")
         fill = np.nanmean(pm.values, axis=0)
-        counter = {"infeasible": 0, "designs": 0}
+        counter = {"infeasible": 0, "designs": 0, "calls": 0}
 
         def func(x: np.ndarray) -> np.ndarray:
+            counter["calls"] += 1  # SciPy evaluates its samples A, AB and B in turn
             out = evaluate_metrics(base, names, x.T, metrics, sec["batch_size"],
-                                   workers=sec["workers"])
+                                   workers=sec["workers"],
+                                   store=BatchStore(folder, f"sobol_{counter['calls']}"))
             counter["infeasible"] += int(out.infeasible.sum())
             counter["designs"] += x.shape[1]
             # an infeasible design has no metric; it enters the variance at the DOE mean
