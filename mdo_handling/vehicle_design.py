@@ -66,6 +66,7 @@ from mdo_handling.atc import (
     Variable,
 )
 from mdo_handling.atc import settings as atc_settings
+from mdo_handling.atc.history import LinkColumns
 from mdo_handling.om_reports import problem_reports
 from mdo_handling.study import StudyError
 from mdo_handling.study import schema as s
@@ -381,6 +382,30 @@ class VehicleDesignSetup:
                       local_vars=local_vars, targets=targets, objective="objective.objective")
         self.hierarchy = Hierarchy([top, *elements], links)
 
+    def history_columns(self) -> dict[str, LinkColumns]:
+        """How ``history.csv`` shows each link: physical units, readable names.
+
+        A cascaded coefficient is ``value / scale`` in the ATC, written as the value in its
+        catalogue units (``roll steer front (deg/deg)``); a knuckle point's copy ``u`` is
+        written as its coordinates in mm (reference + packaging half-width times ``u``),
+        one column per point and axis (``kinematics front lower ball joint x (mm)``).
+        """
+        out: dict[str, LinkColumns] = {}
+        for link in self.hierarchy.links:
+            if link.response != "hp":
+                out[link.name] = LinkColumns(  # the catalogue's units (deg/deg, not None)
+                    link.response.replace("_", " "), DESIGN_VARIABLES[link.response].units,
+                    self.scale[link.response])
+                continue
+            kind, axle = link.child.split("_", 1)
+            spec = self.axle_specs[axle][kind]
+            points = spec.suspension.design_points()
+            labels = [f"{kind} {axle} {p.replace('_', ' ')} {c}" for p in points
+                      for c in "xyz"]
+            out[link.name] = LinkColumns(labels, "mm", spec.half_width * 1e3,
+                                         spec.reference_points * 1e3)
+        return out
+
     def _axle_specs(self, axle: str) -> dict[str, AxleElementSpec]:
         """The kinematics and compliance element specifications of ``axle``."""
         susp = self.suspensions[axle]
@@ -522,6 +547,7 @@ class VehicleDesignSetup:
         driver.options["element_subsolvers"] = {
             el.name: sub for el in self.hierarchy.elements if el.level == 2}
         driver.options["run_folder"] = None if folder is None else str(folder.root)
+        driver.options["history_columns"] = self.history_columns()
         driver.progress_callback = progress
         return recorded_problem(ATCModel(hierarchy=self.hierarchy), driver, folder)
 

@@ -55,7 +55,7 @@ import numpy as np
 from openmdao.core.driver import Driver, RecordingDebugging
 
 from mdo_handling.atc.hierarchy import Element, Hierarchy
-from mdo_handling.atc.history import write_csv_atomic
+from mdo_handling.atc.history import physical_history, write_csv_atomic
 from mdo_handling.atc.model import ATCModel, element_path
 from mdo_handling.atc.penalty import update_multipliers, update_weights
 from mdo_handling.atc.solvers import (
@@ -195,6 +195,10 @@ class ATCDriver(Driver):
         opt.declare("seed", default=0, types=int, desc="base seed of the sub-problem RNGs")
         opt.declare("run_folder", default=None, types=(str, Path, type(None)),
                     desc="folder for history.csv and atc_solves.csv")
+        opt.declare("history_columns", default=None, types=(dict, type(None)),
+                    desc="link name -> atc.history.LinkColumns: history.csv gives those "
+                    "links in physical units under readable names (None: the scaled "
+                    "values as t:/r:/c:/v:/w:<link>[i])")
         opt.declare("progress", default=False, types=bool, desc="progress lines on stderr")
 
     def _get_name(self) -> str:
@@ -610,5 +614,6 @@ class ATCDriver(Driver):
         folder = self.options["run_folder"]
         if folder is None:
             return
-        write_csv_atomic(Path(folder) / "history.csv", self.atc_result.history)
+        write_csv_atomic(Path(folder) / "history.csv", physical_history(
+            self.atc_result.history, self.options["history_columns"]))
         write_csv_atomic(Path(folder) / "atc_solves.csv", self.atc_result.solve_log)
