@@ -76,7 +76,19 @@ def test_vehicle_history_csv_is_physical_and_readable(tmp_path):
         first = [rows[0][f"target {label} {c} (mm)"] for c in "xyz"]
         assert first == pytest.approx(ref, abs=1e-6)
         assert f"response compliance front {point.replace('_', ' ')} x (mm)" in names
-    # the last responses are the level-2 coefficients the run reports, in their units
+    # the concept's cases.sql shows the whole run: ATC cases and every GA generation
+    import openmdao.api as om
+
+    reader = om.CaseReader(str(out / "concepts" / "mini" / "cases.sql"))
+    names = reader.list_cases("driver", recurse=False, out_stream=None)
+    whole = [c for c in names if "|GA." not in c]
+    assert len(whole) == results["iterations"] + 1
+    generations = [json.loads(reader.get_case(c).msg) for c in names if "|GA." in c]
+    elements = {g["element"] for g in generations}
+    assert {"vehicle", "kinematics_front", "compliance_front"} <= elements
+    for g in generations:
+        assert g.get("final") or {"generation", "best", "mean", "pop_size"} <= set(g)
+        # the last responses are the level-2 coefficients the run reports, in their units
     last = rows[-1]
     for name, value in results["level2"]["front"]["responses"].items():
         assert last[f"response {name.replace('_', ' ')} ({_units(name)})"] == pytest.approx(

@@ -295,3 +295,31 @@ def test_driver_needs_an_atc_model():
     prob.setup()
     with pytest.raises(TypeError, match="model is an ATCModel, got Group"):
         prob.run_driver()
+
+
+def test_ga_generations_inside_the_atc_are_in_its_recorder(tmp_path):
+    """``om.CaseReader`` of an ATC run shows every GA generation of every sub-solve."""
+    recorder = om.SqliteRecorder(str(tmp_path / "cases.sql"))
+    prob, res = run_atc(quadratic_hierarchy(), recorder=recorder, seed=3, max_iter=2,
+                        subsolver=GASubSolver(pop_size=8, max_gen=3, stall_generations=3))
+    prob.cleanup()
+    reader = om.CaseReader(str(tmp_path / "cases.sql"))
+    ids = reader.list_cases("driver", recurse=False, out_stream=None)
+    cases = [reader.get_case(c) for c in ids]
+    ga = [(c, json.loads(c.msg)) for c in cases if "|GA." in c.name]
+    whole = [c for c in cases if "|GA." not in c.name]
+    assert len(whole) == res.iterations + 1  # the whole-model cases, as before
+    solves = res.solve_log
+    assert len(solves) == 3 * res.iterations
+    for rec in solves:  # each solve: its generations 1..3, then its outcome
+        mine = [m for _, m in ga if m["element"] == rec.element
+                and m["atc_iteration"] == rec.iteration and m["seed"] == rec.seed]
+        assert [m["generation"] for m in mine if not m.get("final")] == [1, 2, 3]
+        assert mine[-1]["final"] and mine[-1]["stop_reason"] in ("max_gen", "stall")
+        assert all(m["pop_size"] == 8 and "best" in m and "mean" in m for m in mine[:-1])
+    assert len(ga) == 4 * len(solves)
+    # in the order they ran: a solve's generations before the next whole-model case
+    order = [("GA" if "|GA." in c.name else "ATC") for c in cases]
+    assert order[0] == "ATC" and order[1] == "GA"
+    name = ga[0][0].name
+    assert name.startswith("rank0:ATCDriver|") and "|GA." in name

@@ -376,5 +376,9 @@ def test_vehicle_hierarchy_end_to_end_bmw_targets(tmp_path):
     assert set(res["level2"]["front"]["hardpoints"]) >= {"lower_outer", "upper_outer"}
     assert (tmp_path / "run" / "history.csv").read_text().startswith("iteration,")
     reader = om.CaseReader(str(tmp_path / "run" / "cases.sql"))
-    assert len(reader.list_cases("driver", out_stream=None)) == res["iterations"] + 1
+    cases = reader.list_cases("driver", out_stream=None)
+    # the whole-model cases of the ATC, and between them every GA generation of its solves
+    assert len([c for c in cases if "|GA." not in c]) == res["iterations"] + 1
+    assert any("|GA.vehicle." in c for c in cases)
+    assert any("|GA.kinematics_front." in c for c in cases)
     assert any("ATC iteration 1" in line for line in lines)

@@ -54,6 +54,7 @@ from typing import Any
 import numpy as np
 from openmdao.core.driver import Driver, RecordingDebugging
 
+from mdo_handling import strict_json
 from mdo_handling.atc.hierarchy import Element, Hierarchy
 from mdo_handling.atc.history import physical_history, write_csv_atomic
 from mdo_handling.atc.model import ATCModel, element_path
@@ -395,6 +396,45 @@ class ATCDriver(Driver):
         self.iter_count += 1
         self._case_msg = ""
 
+    def _record_generations(self, element: str, block: str, iteration: int, inner: int,
+                            seed: int, driver: Any) -> None:
+        """Record one case per generation of a GA sub-solve, and one for its outcome.
+
+        The cases go to this driver's recorders (the run's ``cases.sql``), so that
+        ``om.CaseReader`` shows the whole run: the whole-model cases of the ATC iterations
+        and, between them, the generations of every GA solve inside them. A generation
+        case carries no variable values (the sub-problem is another model); its ``msg`` is
+        the GA's population summary as JSON (``generation``, ``n_evaluations``, ``best``,
+        ``mean``, ``feasible``, ``pop_size``, ...) with ``element``, ``block``,
+        ``atc_iteration``, ``pass`` and ``seed``; the solve's last case has ``final: true``
+        with its ``stop_reason``. Its iteration coordinate is
+        ``rank0:ATCDriver|<n>|GA.<element>.<block>|<generation>``.
+        """
+        result = getattr(driver, "ga_result", None)
+        if result is None or not self._rec_mgr._recorders:
+            return
+        where = {"element": element, "block": block, "atc_iteration": iteration,
+                 "pass": inner, "seed": seed}
+        final = {"final": True, "generation": result.n_generations,
+                 "n_evaluations": result.n_evaluations,
+                 "best": np.ravel(result.best_f).tolist(), "feasible_best": result.feasible,
+                 "stop_reason": result.stop_reason}
+        empty = {"input": {}, "output": {}, "residual": {}}
+        self._recording_iter.push((self._get_name(), self.iter_count))
+        try:
+            for k, summary in enumerate([*result.history, final], start=1):
+                self._recording_iter.push((f"GA.{element}.{block}", k))
+                try:
+                    self._case_msg = strict_json.dumps({**where, **summary})
+                    self._rec_mgr.record_iteration(
+                        self, {key: dict(v) for key, v in empty.items()},
+                        self._get_recorder_metadata(self._get_name()))
+                finally:
+                    self._recording_iter.pop()
+        finally:
+            self._recording_iter.pop()
+            self._case_msg = ""
+
     def _model_responses(self) -> dict[str, np.ndarray]:
         prob = self._problem()
         h = self.hierarchy
@@ -470,6 +510,8 @@ class ATCDriver(Driver):
             with contextlib.redirect_stdout(io.StringIO()):
                 outcome = sp.problem.run_driver()
             success = bool(outcome.success)
+            self._record_generations(el.name, block, iteration, inner, seed,
+                                     sp.problem.driver)
             best = sp.design(solver.best_row(sp.problem))
             # Re-evaluate at the best design so that the responses belong to it.
             sp.set_design(best)
