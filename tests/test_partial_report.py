@@ -92,9 +92,8 @@ def test_partial_report_of_a_run_that_kept_nothing(tmp_path, monkeypatch, capsys
     report = (out / "report.md").read_text(encoding="utf-8")
     assert report.startswith("# market_targets study: partial report\n")
     assert "> **partial report: the run did not finish** (interrupted" in report
-    assert "Finished: none of its units. Not finished: the results of the whole study." \
-        in report
-    assert "`study.expanded.yaml`" in report  # the steps status.json lists
+    assert ("Finished: the steps `study.expanded.yaml`. Not finished: the results of the "
+            "whole study. This kind's report needs the whole run") in report
     assert (out / "report.html").is_file() and not (out / "results.json").exists()
 
 

@@ -48,18 +48,29 @@ class CollectingFolder(RunFolder):
 
 
 def banner_markdown(status: dict[str, Any], kept: list[str], missing: list[str],
-                    run_dir: Path, study_file: str) -> str:
-    """The block quote that opens a partial report."""
+                    run_dir: Path, study_file: str, units: bool = True) -> str:
+    """The block quote that opens a partial report.
+
+    ``units``: ``kept`` and ``missing`` name the kind's units (concepts); otherwise the kind
+    keeps no units its report can show, ``kept`` are the steps ``status.json`` lists and
+    the report waits for the whole run.
+    """
     state = status.get("state", "unknown")
     reason = status.get("reason")
     why = f"{state}" + (f": {reason}" if reason else "")
-    done = ", ".join(kept) if kept else "none of its units"
-    todo = ", ".join(missing) if missing else "the results of the whole study"
-    total = len(kept) + len(missing)
-    count = f" ({len(kept)} of {total})" if total else ""
+    if units:
+        done = ", ".join(kept) if kept else "none of its units"
+        todo = ", ".join(missing) if missing else "the results of the whole study"
+        total = len(kept) + len(missing)
+        count = f" ({len(kept)} of {total})" if total else ""
+        shown = ("Only the finished units are reported; findings that compare units are "
+                 "not judged.")
+    else:
+        done = "the steps " + ", ".join(f"`{s}`" for s in kept) if kept else "no step"
+        todo, count = "the results of the whole study", ""
+        shown = "This kind's report needs the whole run, so it shows none of its results."
     return (f"> **partial report: the run did not finish** ({why}). Finished{count}: "
-            f"{done}. Not finished: {todo}. Only the finished units are reported; findings "
-            "that compare units are not judged. Continue the run with `mdo-handling run "
+            f"{done}. Not finished: {todo}. {shown} Continue the run with `mdo-handling run "
             f"{Path(study_file).name} --out {run_dir.name} --resume`; then "
             "`mdo-handling report` writes the whole report.\n")
 
@@ -120,7 +131,10 @@ def write_partial_report(run_dir: str | Path, expanded: dict[str, Any],
             collected = kind.run(study, folder, Progress(quiet=True))
             if folder.kept:
                 results = {**collected, "partial": True}
-        banner = banner_markdown(status, folder.kept, folder.missing, run_dir, source)
+        steps = [s.get("step") for s in status.get("steps", []) if isinstance(s, dict)]
+        banner = (banner_markdown(status, folder.kept, folder.missing, run_dir, source)
+                  if kind.partial else
+                  banner_markdown(status, steps, [], run_dir, source, units=False))
         if results is not None:
             if provenance is not None:
                 results = {"provenance": provenance, **results}
@@ -129,7 +143,6 @@ def write_partial_report(run_dir: str | Path, expanded: dict[str, Any],
             if provenance is not None:
                 text = prov.stamp_report(text, provenance)
         else:
-            steps = [s.get("step") for s in status.get("steps", []) if isinstance(s, dict)]
             text = (f"# {kind.name} study: partial report\n\n"
                     + (prov.header_markdown(provenance) + "\n" if provenance else "")
                     + "The run kept no finished unit to report. Steps it finished "
