@@ -76,8 +76,9 @@ def weight_sets(section: dict[str, Any]) -> dict[str, dict[str, float]]:
     chosen = section["sets"] or list(sets)
     unknown = [n for n in chosen if n not in sets]
     if unknown:
-        raise KeyError(f"max_performance.sets: unknown weight set(s) {', '.join(unknown)}; "
-                       f"allowed: {', '.join(sets)}")
+        from mdo_handling.study.checks import listing
+
+        raise KeyError(f"unknown weight set(s) {listing(unknown)}; allowed: {listing(sets)}")
     return {n: sets[n] for n in chosen}
 
 
@@ -143,7 +144,7 @@ def findings(results: dict[str, Any]) -> list[dict[str, Any]]:
 
 def report(folder, results: dict[str, Any]) -> None:
     """Write Tables 13-15, Figures 27-34, the findings and ``report.md``."""
-    from mdo_handling.provenance import budget_limited
+    from mdo_handling.provenance import judged
     from mdo_handling.reporting.concepts import write_concept_report
     from mdo_handling.reporting.tables import markdown_table
 
@@ -183,8 +184,9 @@ def report(folder, results: dict[str, Any]) -> None:
                          title="Maximum-performance concepts (case study 2)", targets=None,
                          findings=found, intro=intro, notes=notes,
                          published=results.get("published"), published_table="Table 13",
-                         judged=not budget_limited(results))
-    folder.write_json("findings.json", [{**f, "judged": not budget_limited(results)}
+                         judged=judged(results),
+                         partial=bool(results.get("partial")))
+    folder.write_json("findings.json", [{**f, "judged": judged(results)}
                                         for f in found])
 
 
@@ -192,5 +194,6 @@ register_objective("max_performance", first_objective)
 
 KIND = register_kind(
     StudyKind("max_performance", SECTION, "One maximum-performance concept per trade-off "
-              "weight set by ATC (case study 2).", shared=["design"], run=run, report=report)
+              "weight set by ATC (case study 2).", shared=["design"], run=run,
+              partial=True, report=report)
 )
