@@ -112,7 +112,8 @@ def run_concepts(study: Any, folder: Any, progress: Callable[[str], None],
         folder.step_done(f"concept {name}")
 
     results.update(run_units(todo, folder, progress, write))
-    return {name: results[name] for name in names}
+    # in study order; a partial report's missing concepts are absent
+    return {name: results[name] for name in names if name in results}
 
 
 def design_concept(design: Mapping[str, Any], objective: Mapping[str, Any], seed: int, *,
