@@ -20,6 +20,7 @@ from mdo_handling.progress import Progress
 from mdo_handling.registry import metric_definitions
 from mdo_handling.runfolder import RunFolder
 from mdo_handling.vehicle import load_vehicle
+from tests.study_copies import shipped_study_copy, without_keys
 
 STUDIES = Path(__file__).resolve().parents[1] / "studies"
 
@@ -37,19 +38,11 @@ RUN_TO_RUN = ("date", "command_line", "timing", "seconds")
 
 
 def _values(results):
-    if isinstance(results, dict):
-        return {k: _values(v) for k, v in results.items() if k not in RUN_TO_RUN}
-    if isinstance(results, list):
-        return [_values(v) for v in results]
-    return results
+    return without_keys(results, RUN_TO_RUN)
 
 
 def _study(tmp_path: Path) -> Path:
-    text = (STUDIES / "doe_sensitivity.yaml").read_text(encoding="utf-8")
-    text = text.replace(" vehicles/", f" {STUDIES / 'vehicles'}/")
-    path = tmp_path / "doe_sensitivity.yaml"
-    path.write_text(text + SMALL, encoding="utf-8")
-    return path
+    return shipped_study_copy(tmp_path, SMALL, "doe_sensitivity")
 
 
 def test_interrupted_doe_resumes_with_its_finished_batches(tmp_path, monkeypatch):

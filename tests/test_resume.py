@@ -10,8 +10,7 @@ import pytest
 
 from mdo_handling import api
 from mdo_handling.progress import Progress
-
-STUDIES = Path(__file__).resolve().parents[1] / "studies"
+from tests.study_copies import shipped_study_copy, without_keys
 
 TINY = """  tiny:                        # the smallest real budget: one ATC iteration
     brand_concepts:
@@ -24,12 +23,7 @@ TINY = """  tiny:                        # the smallest real budget: one ATC ite
 
 
 def _study(tmp_path: Path) -> Path:
-    text = (STUDIES / "brand_concepts.yaml").read_text(encoding="utf-8")
-    for folder in ("market/", "vehicles/", "published/"):
-        text = text.replace(f" {folder}", f" {STUDIES / folder}/")
-    path = tmp_path / "brand_concepts.yaml"
-    path.write_text(text + TINY, encoding="utf-8")
-    return path
+    return shipped_study_copy(tmp_path, TINY)
 
 
 RUN_TO_RUN = ("wall_time_s", "date", "command_line")
@@ -38,11 +32,7 @@ RUN_TO_RUN = ("wall_time_s", "date", "command_line")
 
 def _values(results):
     """``results`` without :data:`RUN_TO_RUN` (the seeds and study hash stay compared)."""
-    if isinstance(results, dict):
-        return {k: _values(v) for k, v in results.items() if k not in RUN_TO_RUN}
-    if isinstance(results, list):
-        return [_values(v) for v in results]
-    return results
+    return without_keys(results, RUN_TO_RUN)
 
 
 @pytest.mark.slow

@@ -24,6 +24,7 @@ import pytest
 from mdo_handling import api
 from mdo_handling.ga.evaluation import row_slices
 from mdo_handling.schema import StudyError
+from tests.study_copies import shipped_study_copy
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDIES = ROOT / "studies"
@@ -42,12 +43,7 @@ needs_mpi = pytest.mark.skipif(not HAVE_MPI, reason="MPI tests need mpi4py and m
 
 
 def _study(folder: Path) -> Path:
-    text = (STUDIES / "brand_concepts.yaml").read_text(encoding="utf-8")
-    for sub in ("market/", "vehicles/", "published/"):
-        text = text.replace(f" {sub}", f" {STUDIES / sub}/")
-    path = folder / "brand_concepts.yaml"
-    path.write_text(text + MICRO, encoding="utf-8")
-    return path
+    return shipped_study_copy(folder, MICRO)
 
 
 def _values(results):
