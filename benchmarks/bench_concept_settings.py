@@ -48,7 +48,7 @@ def concept_objective(study: Any, name: str) -> dict[str, Any]:
 def main() -> None:
     """Run one concept and print its cost, consistency and ATC history."""
     from mdo_handling.study import load_study
-    from mdo_handling.vehicle_design import run_vehicle_design
+    from mdo_handling.vehicle.design import run_vehicle_design
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("concept")

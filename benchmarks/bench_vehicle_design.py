@@ -30,7 +30,7 @@ sys.path.insert(0, str(ROOT))
 
 from mdo_handling.study import load_study  # noqa: E402
 from mdo_handling.study.benchmark_match import objective_of  # noqa: E402
-from mdo_handling.vehicle_design import run_vehicle_design  # noqa: E402
+from mdo_handling.vehicle.design import run_vehicle_design  # noqa: E402
 
 BMW = {
     "kind": "goal",

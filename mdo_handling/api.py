@@ -11,7 +11,7 @@ from mdo_handling.registry import metric_definitions
 from mdo_handling.study import Problem, Study, StudyError, json_schema, load_study
 from mdo_handling.study.runner import default_run_folder, report_run, run_study
 from mdo_handling.vehicle import Vehicle, load_vehicle
-from mdo_handling.vehicle_analysis import step_steer_report, vehicle_metrics
+from mdo_handling.vehicle.analysis import step_steer_report, vehicle_metrics
 
 __all__ = [
     "ATTRIBUTES",
@@ -88,7 +88,7 @@ def write_study_n2(file: str | Path, out: str | Path, level: int | None = None,
         Profile of the study to apply first.
     """
     from mdo_handling.atc import write_n2
-    from mdo_handling.vehicle_design import study_problem
+    from mdo_handling.vehicle.design import study_problem
 
     study = load_study(file, profile)
     prob = study_problem(study)

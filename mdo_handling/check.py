@@ -33,7 +33,7 @@ class _Collect(logging.Handler):
 
 def _problem(study: Any):
     if "design" in study.data:
-        from mdo_handling.vehicle_design import study_problem
+        from mdo_handling.vehicle.design import study_problem
 
         return study_problem(study), "vehicle ATC hierarchy"
     if study.kind == "pareto_selection":

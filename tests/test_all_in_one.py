@@ -14,8 +14,8 @@ import warnings
 import numpy as np
 import pytest
 
-from mdo_handling.vehicle_all_in_one import budget_settings, component_moves, run_design
-from mdo_handling.vehicle_design import run_vehicle_design
+from mdo_handling.vehicle.all_in_one import budget_settings, component_moves, run_design
+from mdo_handling.vehicle.design import run_vehicle_design
 from tests.test_vehicle_design import BMW, VEHICLE, direct_final_metrics
 
 SMALL = {

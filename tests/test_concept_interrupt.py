@@ -15,7 +15,7 @@ STUDY = Path(__file__).resolve().parents[1] / "studies" / "brand_concepts.yaml"
 
 def test_interrupt_after_the_first_concept(tmp_path, monkeypatch):
     import mdo_handling.study.concept_runs as concept_runs
-    import mdo_handling.vehicle_design as vd
+    import mdo_handling.vehicle.design as vd
 
     synthetic = brand_concepts()
     calls = []

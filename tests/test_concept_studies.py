@@ -103,7 +103,7 @@ def _check_consistency(results: dict, max_gap: float | None = 5e-2) -> None:
 
 def _check_metrics_reevaluated(results: dict, vehicle: str) -> None:
     """Final metrics = the vehicle file with the final variables, by the metrics CLI code."""
-    from mdo_handling.vehicle_analysis import vehicle_metrics
+    from mdo_handling.vehicle.analysis import vehicle_metrics
 
     for name, res in list(results["concepts"].items())[:1]:
         vm = vehicle_metrics(vehicle, overrides=res["final"]["variables"])

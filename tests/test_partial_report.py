@@ -107,7 +107,7 @@ def test_report_of_a_failed_concept_run_keeps_its_reason(tmp_path, monkeypatch, 
     monkeypatch.setattr(concept_runs, "reference_vehicle_attributes", lambda f: {
         "metrics": {}, "attributes": {"sporty": -3 / 13, "fun_to_drive": -0.5,
                                       "comfort": -0.5, "safety": -1 / 3}})
-    import mdo_handling.vehicle_all_in_one as aio
+    import mdo_handling.vehicle.all_in_one as aio
 
     monkeypatch.setattr(aio, "run_design", broken)
     out = tmp_path / "run"

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from mdo_handling.vehicle import load_vehicle
-from mdo_handling.vehicle_design import VehicleDesignSetup, expand_section
+from mdo_handling.vehicle.design import VehicleDesignSetup, expand_section
 
 VEHICLE = Path(__file__).resolve().parents[1] / "studies" / "vehicles" / "rwd_coupe_reference.yaml"
 

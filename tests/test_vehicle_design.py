@@ -31,13 +31,13 @@ from mdo_handling.runfolder import RunFolder
 from mdo_handling.study import StudyError
 from mdo_handling.variables import DESIGN_VARIABLES
 from mdo_handling.vehicle import load_vehicle
-from mdo_handling.vehicle_design import (
+from mdo_handling.vehicle.design import (
     VehicleDesignSetup,
     expand_section,
     recentred_bounds,
     run_vehicle_design,
 )
-from mdo_handling.vehicle_elements import (
+from mdo_handling.vehicle.elements import (
     COMPLIANCE_IDS,
     AffineComp,
     AxleElementSpec,

@@ -28,7 +28,7 @@ DEFAULT_VEHICLE = ROOT / "studies" / "vehicles" / "rwd_coupe_reference.yaml"
 
 def component_coefficients(vehicle_file: Path) -> dict[str, dict[str, float]]:
     """Axle -> {coefficient id: value of the reference components} (catalogue units)."""
-    from mdo_handling.vehicle_design import VehicleDesignSetup, expand_section
+    from mdo_handling.vehicle.design import VehicleDesignSetup, expand_section
 
     section = expand_section({"vehicle": str(vehicle_file),
                               "redesigned_axles": ["front", "rear"]})

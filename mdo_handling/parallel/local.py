@@ -62,7 +62,7 @@ def _compute(unit: Unit) -> tuple[Any, dict[str, bytes]]:
 
 
 PRELOAD = ("numpy", "scipy.optimize", "openmdao.api", "pymoo.core.problem",
-           "mdo_handling.vehicle_all_in_one", "mdo_handling.pareto")
+           "mdo_handling.vehicle.all_in_one", "mdo_handling.pareto")
 """Modules the fork server imports once, so that every worker forked from it starts warm."""
 
 

@@ -1,6 +1,6 @@
 """Report of a set of vehicle concepts (case studies 1-3, dissertation §5.1-5.3).
 
-Every function works on the results of :func:`mdo_handling.vehicle_design.run_vehicle_design`
+Every function works on the results of :func:`mdo_handling.vehicle.design.run_vehicle_design`
 (one dict per concept, the contract's shape) and writes into a
 :class:`~mdo_handling.runfolder.RunFolder`; nothing is recomputed except the suspension
 bump curves of Figures 21/23/25, which the suspension plugin's kinematics hook draws from

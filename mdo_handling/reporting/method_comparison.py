@@ -1,6 +1,6 @@
 """The cascade beside its all-in-one yardstick (issue 13): one table for a set of designs.
 
-Works on results of :func:`mdo_handling.vehicle_all_in_one.run_design` that carry
+Works on results of :func:`mdo_handling.vehicle.all_in_one.run_design` that carry
 ``all_in_one`` (``design.all_in_one.compare: true``): per concept the objective, the four
 attributes, the component moves (largest hardpoint move, bushing and coefficient change)
 and the model evaluations of the cascade and of the all-in-one optimization run with the

@@ -4,7 +4,7 @@ Case study 4 of the dissertation (§5.4, Tables 16-20): vehicle B (the sporty RW
 redesigned so that its metrics come as close as possible to those of vehicle A (a compact
 FWD hatchback, Table 16). Objective: benchmark matching on normalized metric differences,
 ``sum_k u_k |m_k - b_k| / |b_k|`` (:mod:`components.brand_scoring`), through the two-level
-vehicle ATC of :func:`mdo_handling.vehicle_design.run_vehicle_design` with both axles
+vehicle ATC of :func:`mdo_handling.vehicle.design.run_vehicle_design` with both axles
 redesigned (front double wishbone, rear five-link; wheel-side points only), steering and
 tires free.
 
@@ -147,7 +147,7 @@ def load_table17(file: str | Path | None) -> dict[str, Any] | None:
 
 def run(study, folder, progress) -> dict[str, Any]:
     """Run the vehicle ATC with the benchmark-matching objective."""
-    from mdo_handling.vehicle_all_in_one import run_design
+    from mdo_handling.vehicle.all_in_one import run_design
 
     objective = objective_of(study)
     published = load_table17(study.section["published"])

@@ -3,7 +3,7 @@
 For each brand of a market-data file the desired attribute targets (Table 2's % differences
 applied to the reference vehicle's attributes) and the DNA weights (Table 3) make the
 weighted goal-programming objective of Eq. 5, ``min sum_a w_a |f_a(x) - y_a|``, which
-drives one ATC run (:func:`mdo_handling.vehicle_design.run_vehicle_design`) on the common
+drives one ATC run (:func:`mdo_handling.vehicle.design.run_vehicle_design`) on the common
 architecture of the study's ``design`` section. The reference attributes are the reference
 vehicle's metrics computed by our model normalized by themselves (case study 1, step one).
 

@@ -1,7 +1,7 @@
 """Run one ATC vehicle design per concept and keep what finished (case studies 1 and 2).
 
 Each concept (a brand, a trade-off weight set) is one call of
-:func:`mdo_handling.vehicle_all_in_one.run_design` (the study's ``design.method``, and the
+:func:`mdo_handling.vehicle.all_in_one.run_design` (the study's ``design.method``, and the
 all-in-one yardstick when ``design.all_in_one.compare`` asks for it) on the study's shared
 ``design`` section with its own objective and its own seed. As each concept finishes, its
 result is written to ``concepts/<slug>.json`` (atomically) and ``status.json`` records the
@@ -50,7 +50,7 @@ def reference_vehicle_attributes(vehicle_file: str) -> dict[str, Any]:
     model's own metrics of the vehicle file, so they stay right for any metric whose
     normalization is not a plain ratio.
     """
-    from mdo_handling.vehicle_analysis import vehicle_metrics
+    from mdo_handling.vehicle.analysis import vehicle_metrics
 
     vm = vehicle_metrics(vehicle_file)
     return {"metrics": {mid: float(m["value"]) for mid, m in vm["metrics"].items()},
@@ -119,7 +119,7 @@ def run_concepts(study: Any, folder: Any, progress: Callable[[str], None],
 def design_concept(design: Mapping[str, Any], objective: Mapping[str, Any], seed: int, *,
                    progress: Callable[[str], None], folder: Any) -> dict[str, Any]:
     """One concept's design (the unit of :func:`run_concepts`, run wherever it is sent)."""
-    from mdo_handling.vehicle_all_in_one import run_design
+    from mdo_handling.vehicle.all_in_one import run_design
 
     return run_design(design, dict(objective), seed=seed, progress=progress, folder=folder)
 

@@ -2,7 +2,7 @@
 
 Importing this module registers the shared section ``design`` in
 :data:`mdo_handling.study.kinds.SHARED_SECTIONS`; study kinds that run the vehicle design
-(:func:`mdo_handling.vehicle_design.run_vehicle_design`) list ``"design"`` among their
+(:func:`mdo_handling.vehicle.design.run_vehicle_design`) list ``"design"`` among their
 shared sections and register how their study becomes the design objective
 (:func:`register_objective`), so that ``mdo-handling n2`` builds the same Problem.
 The section lives in the study package so that kinds can use it without importing the

@@ -93,8 +93,8 @@ def cascade_against_all_in_one(design: Mapping[str, Any], objective: Mapping[str
         ``within`` (:func:`within_yardstick`), ``converged``, ``max_gap``, ``iterations``,
         ``moves_cascade``/``moves_aio``, ``attributes`` and ``wall_time_s``.
     """
-    from mdo_handling.vehicle_all_in_one import component_moves, run_all_in_one
-    from mdo_handling.vehicle_design import run_vehicle_design
+    from mdo_handling.vehicle.all_in_one import component_moves, run_all_in_one
+    from mdo_handling.vehicle.design import run_vehicle_design
 
     def quiet(_message: str) -> None:
         return None

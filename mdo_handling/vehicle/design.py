@@ -82,7 +82,7 @@ from mdo_handling.study.design_section import (
     register_objective,
 )
 from mdo_handling.variables import DESIGN_VARIABLES
-from mdo_handling.vehicle_elements import (
+from mdo_handling.vehicle.elements import (
     COMPLIANCE_IDS,
     KINEMATIC_IDS,
     AxleElementSpec,
@@ -647,7 +647,7 @@ def run_vehicle_design(study_section: Mapping[str, Any], objective: Mapping[str,
     """Run the vehicle design and return every level's design (JSON-serializable).
 
     ``design.method`` chooses the two-level ATC (``atc``, the default) or the all-in-one
-    optimization (``all_in_one``, :func:`mdo_handling.vehicle_all_in_one.run_all_in_one`).
+    optimization (``all_in_one``, :func:`mdo_handling.vehicle.all_in_one.run_all_in_one`).
 
     Parameters
     ----------
@@ -675,7 +675,7 @@ def run_vehicle_design(study_section: Mapping[str, Any], objective: Mapping[str,
     section = (dict(study_section) if _is_expanded(study_section)
                else expand_section(study_section, base_dir))
     if section["method"] == "all_in_one":
-        from mdo_handling.vehicle_all_in_one import run_all_in_one
+        from mdo_handling.vehicle.all_in_one import run_all_in_one
 
         return run_all_in_one(section, objective, seed=seed, progress=progress, folder=folder)
     setup = VehicleDesignSetup(section, objective)

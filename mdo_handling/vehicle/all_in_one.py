@@ -33,7 +33,7 @@ import numpy as np
 import openmdao.api as om
 
 from mdo_handling.study.design_section import _is_expanded
-from mdo_handling.vehicle_design import (
+from mdo_handling.vehicle.design import (
     VehicleDesignSetup,
     _quiet_unitless,
     _units,
@@ -41,7 +41,7 @@ from mdo_handling.vehicle_design import (
     recorded_problem,
     result_blocks,
 )
-from mdo_handling.vehicle_elements import (
+from mdo_handling.vehicle.elements import (
     ComplianceElementGroup,
     KinematicsElementGroup,
     VehicleElementGroup,
@@ -163,7 +163,7 @@ def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any
     study_section : mapping
         The ``design`` section (expanded or raw); its ``all_in_one`` subsection sets the GA.
     objective : mapping
-        As for :func:`~mdo_handling.vehicle_design.run_vehicle_design`.
+        As for :func:`~mdo_handling.vehicle.design.run_vehicle_design`.
     seed : int
         GA seed.
     evaluations : int, optional
@@ -173,7 +173,7 @@ def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any
     Returns
     -------
     dict
-        The keys of :func:`~mdo_handling.vehicle_design.run_vehicle_design` that apply
+        The keys of :func:`~mdo_handling.vehicle.design.run_vehicle_design` that apply
         (``method = "all_in_one"``, ``converged`` = the GA finished with a feasible design,
         ``model_evaluations`` (population rows computed, as the ATC counts them),
         ``designs_evaluated`` (rows asked for), ``reference``, ``level1`` (= ``final``),
@@ -275,7 +275,7 @@ def run_design(study_section: Mapping[str, Any], objective: Mapping[str, Any], *
                base_dir: str | Path = ".") -> dict[str, Any]:
     """Run the vehicle design; with ``all_in_one.compare`` also its all-in-one yardstick.
 
-    The design runs with ``design.method`` (:func:`~mdo_handling.vehicle_design.
+    The design runs with ``design.method`` (:func:`~mdo_handling.vehicle.design.
     run_vehicle_design`). With ``design.all_in_one.compare: true`` and the cascade as the
     method, the all-in-one optimization of the same objective then runs with the cascade's
     number of model evaluations (its own seed, :func:`yardstick_seed`), and the result gets
@@ -283,7 +283,7 @@ def run_design(study_section: Mapping[str, Any], objective: Mapping[str, Any], *
     (``level2``), evaluations, wall time and :func:`component_moves`, and ``moves`` (the
     cascade's component moves), for the side-by-side table of the report.
     """
-    from mdo_handling.vehicle_design import run_vehicle_design
+    from mdo_handling.vehicle.design import run_vehicle_design
 
     section = (dict(study_section) if _is_expanded(study_section)
                else expand_section(study_section, base_dir))

@@ -1,6 +1,6 @@
 """Analysis groups of the vehicle ATC hierarchy (dissertation §4.5, Figures 6 and 13).
 
-The study builder (:mod:`mdo_handling.vehicle_design`) declares the hierarchy; this module
+The study builder (:mod:`mdo_handling.vehicle.design`) declares the hierarchy; this module
 builds the OpenMDAO group of each element for a population of ``vec_size`` designs:
 
 * :class:`VehicleElementGroup` (level 1): the subsystem-level variables (``subsystem``),
