@@ -396,7 +396,16 @@ def _finite_difference_if_single(group: om.Group, n: int) -> None:
         group.approx_totals(method="fd", step=1e-6, form="forward")
 
 
-class KinematicsElementGroup(om.Group):
+class _AxleElementGroup(om.Group):
+    """A level-2 element of one axle: options ``spec`` (:class:`AxleElementSpec`) and
+    ``vec_size`` (population size)."""
+
+    def initialize(self) -> None:
+        self.options.declare("spec", types=AxleElementSpec, recordable=False)
+        self.options.declare("vec_size", default=1, types=int, lower=1)
+
+
+class KinematicsElementGroup(_AxleElementGroup):
     """Level 2, kinematics: knuckle points ``u`` -> hardpoints -> kinematic coefficients.
 
     Inputs a driver sets: ``u`` (D, 3), the scaled offsets of the design points (promoted
@@ -405,10 +414,6 @@ class KinematicsElementGroup(om.Group):
     ``responses.<id>`` (value / scale). Objective: ``objective.objective`` (0, or the
     penalty of an infeasible geometry).
     """
-
-    def initialize(self) -> None:
-        self.options.declare("spec", types=AxleElementSpec, recordable=False)
-        self.options.declare("vec_size", default=1, types=int, lower=1)
 
     def setup(self) -> None:
         spec: AxleElementSpec = self.options["spec"]
@@ -431,17 +436,13 @@ def _responses_and_penalty(group: om.Group, spec: AxleElementSpec, n: int, analy
     group.connect(f"{analysis}.{flag}_{spec.axle}", f"objective.{flag}")
 
 
-class ComplianceElementGroup(om.Group):
+class ComplianceElementGroup(_AxleElementGroup):
     """Level 2, compliance: knuckle points and bushings -> compliance coefficients.
 
     Inputs a driver sets: ``u`` (as :class:`KinematicsElementGroup`) and
     ``bushings.ratio`` (F,), the free links' bushing stiffness over the reference.
     Responses: ``responses.<id>`` (value / scale). Objective: ``objective.objective``.
     """
-
-    def initialize(self) -> None:
-        self.options.declare("spec", types=AxleElementSpec, recordable=False)
-        self.options.declare("vec_size", default=1, types=int, lower=1)
 
     def setup(self) -> None:
         spec: AxleElementSpec = self.options["spec"]
