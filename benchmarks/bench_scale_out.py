@@ -37,7 +37,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 CONFIGURATIONS = {
-    "serial": ([], []),
+    "serial": ([], ["--workers", "1"]),
     "--workers 2": ([], ["--workers", "2"]),
     "mpirun -n 2": (["mpiexec", "-n", "2"], []),
 }

@@ -21,6 +21,7 @@ from typing import Any
 
 from mdo_handling import ATTRIBUTES, __version__, api, strict_json
 from mdo_handling.atomic import write_atomic
+from mdo_handling.parallel.execution import default_workers
 from mdo_handling.parallel.mpi import world_rank
 from mdo_handling.registry import PluginError
 from mdo_handling.reporting.tables import text_table
@@ -141,8 +142,9 @@ def _run_summary(run_dir: Path) -> dict[str, Any]:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    workers = default_workers() if args.workers is None else args.workers
     out = api.run_study(args.study, args.out, args.profile, args.seed, args.quiet,
-                        resume=args.resume, force=args.force, workers=args.workers)
+                        resume=args.resume, force=args.force, workers=workers)
     if world_rank() != 0:  # under mpirun, rank 0 reports the run
         return EXIT_OK
     if not args.quiet:
@@ -375,10 +377,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--profile", help="apply a named profile of the study (e.g. fast)")
     p.add_argument("--seed", type=int, help="override the study's seed")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
-    p.add_argument("--workers", type=int, default=1, metavar="N",
+    p.add_argument("--workers", type=int, default=None, metavar="N",
                    help="local worker processes computing the study's independent units "
-                   "side by side (default 1: serial; the same results for any N); under "
-                   "`mpirun -n K` the K ranks are the workers")
+                   "side by side (default: the number of cores, or $MDO_HANDLING_WORKERS; "
+                   "1 runs serially; the same results for any N); under `mpirun -n K` the "
+                   "K ranks are the workers")
     again = p.add_mutually_exclusive_group()
     again.add_argument("--resume", action="store_true",
                        help="continue the interrupted or failed run of this study in --out, "

@@ -19,6 +19,9 @@ import pytest
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 os.environ.setdefault("MPLBACKEND", "Agg")
+# `mdo-handling run` defaults to one worker process per core; the suite already runs one
+# test per core (pytest-xdist), and in-process tests patch code workers would not see.
+os.environ["MDO_HANDLING_WORKERS"] = "1"
 
 STUDIES = Path(__file__).resolve().parents[1] / "studies"
 SUB_RUNS = {"brand_concepts": ("bandwidth", "oem"),

@@ -5,7 +5,9 @@ or as a plain ``python`` process for the one-rank reference).
 Writes ``OUT`` (``.npz``, rank 0 only): the final population, best design and objectives,
 history values and Pareto set of three solves: single-objective Rastrigin with an odd
 population (an uneven split) and an SLSQP polish (one-row evaluations), NSGA-II on ZDT1,
-and the Pareto GA of case study 5 on the real vehicle model (NSGA-III, 20 metrics).
+and the Pareto GA of case study 5 on the real vehicle model (NSGA-III, 20 metrics); and the
+whole results (designs, history, evaluation counts) of a BMW concept by the vehicle ATC and
+by the all-in-one GA, computed as one study unit on all ranks.
 """
 
 from __future__ import annotations
@@ -76,12 +78,48 @@ def vehicle(comm, out: dict[str, np.ndarray]) -> None:
     _flatten("vehicle", prob.driver, out)
 
 
+CASCADE = {  # the BMW concept of case study 1 at a tiny budget, both methods
+    "ga": {"pop_size": 7, "max_generations": 2, "stall_generations": 2, "target_maxiter": 2,
+           "polish": "SLSQP", "polish_maxiter": 2},
+    "level2": {"pop_size": 8, "max_generations": 1, "maxiter": 3},
+    "atc": {"max_iter": 1, "initial_weight": 3.0},
+    "all_in_one": {"pop_size": 7, "max_generations": 2, "polish_maxiter": 2},
+}
+BMW = {"kind": "goal",
+       "targets": {"sporty": -0.207, "fun_to_drive": -0.4555, "comfort": -0.4965,
+                   "safety": -0.30266666666666664},
+       "weights": {"sporty": 0.2533803644914756, "fun_to_drive": 0.2721928277483833,
+                   "comfort": 0.21457965902410348, "safety": 0.25984714873603765}}
+
+
+def cascade(comm, out: dict[str, np.ndarray]) -> None:
+    """The vehicle ATC (GA at both levels, odd level-1 population) and the all-in-one GA,
+    as a study unit whose communicator is the world (``mpirun -n 2`` on one concept)."""
+    import contextlib
+    from pathlib import Path
+
+    from mdo_handling.parallel.execution import unit_communicator
+    from mdo_handling.vehicle.design import run_vehicle_design
+
+    vehicle = Path(__file__).resolve().parents[1] / "studies" / "vehicles"
+    section = {"vehicle": str(vehicle / "rwd_coupe_reference.yaml"), **CASCADE}
+    unit = unit_communicator(comm) if comm is not None else contextlib.nullcontext()
+    with unit:
+        for method in ("atc", "all_in_one"):
+            res = run_vehicle_design({**section, "method": method}, BMW, seed=2,
+                                     progress=lambda line: None)
+            res.pop("wall_time_s")
+            out[f"{method}.result"] = np.array(json.dumps(res, sort_keys=True))
+            out[f"{method}.ranks"] = np.array(1 if comm is None else comm.size)
+
+
 def main(path: str) -> None:
-    """Run the three solves on the world's ranks; rank 0 writes ``path``."""
+    """Run the solves on the world's ranks; rank 0 writes ``path``."""
     comm = _world()
     out: dict[str, np.ndarray] = {}
     analytic(comm, out)
     vehicle(comm, out)
+    cascade(comm, out)
     if comm is None or comm.rank == 0:
         np.savez(path, **out)
 

@@ -93,6 +93,42 @@ def test_cli_workers_zero_exits_2_naming_the_option(tmp_path, capsys):
     assert "--workers" in capsys.readouterr().err
 
 
+def test_cli_workers_default_to_the_usable_cores(monkeypatch):
+    from mdo_handling.parallel.execution import WORKERS_VARIABLE, default_workers
+
+    monkeypatch.delenv(WORKERS_VARIABLE, raising=False)
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 2}, raising=False)
+    assert default_workers() == 3
+    monkeypatch.setenv(WORKERS_VARIABLE, "5")
+    assert default_workers() == 5
+    monkeypatch.setenv("PMI_SIZE", "2")  # under mpirun the ranks are the workers
+    assert default_workers() == 1
+
+
+def test_cli_records_the_default_workers_in_the_provenance(tmp_path, monkeypatch):
+    from mdo_handling.cli import main
+    from mdo_handling.parallel.execution import WORKERS_VARIABLE
+
+    monkeypatch.setenv(WORKERS_VARIABLE, "2")  # market_targets has one unit: no process
+    out = tmp_path / "o"
+    assert main(["run", str(STUDIES / "market_targets.yaml"), "--out", str(out), "-q"]) == 0
+    status = json.loads((out / "status.json").read_text(encoding="utf-8"))
+    assert status["provenance"]["parallel"] == {"workers": 2, "mpi_ranks": 1}
+
+
+@pytest.mark.parametrize("bad", ["0", "two", "-1"])
+def test_a_bad_workers_variable_exits_2_naming_it(tmp_path, capsys, monkeypatch, bad):
+    from mdo_handling.cli import main
+    from mdo_handling.parallel.execution import WORKERS_VARIABLE
+
+    monkeypatch.setenv(WORKERS_VARIABLE, bad)
+    code = main(["run", str(STUDIES / "market_targets.yaml"), "--out", str(tmp_path / "o")])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert WORKERS_VARIABLE in err and repr(bad) in err and "at least 1" in err
+    assert not (tmp_path / "o").exists()
+
+
 def test_mpirun_without_mpi4py_is_a_clear_error(tmp_path, monkeypatch):
     monkeypatch.setenv("PMI_SIZE", "2")
     monkeypatch.setitem(sys.modules, "mpi4py", None)  # import mpi4py fails
@@ -157,6 +193,9 @@ def test_mpirun_2_gives_the_serial_values(serial, tmp_path):
 @pytest.mark.slow
 @needs_mpi
 def test_a_ga_solve_on_2_ranks_equals_the_1_rank_solve_bit_for_bit(tmp_path):
+    """Generic GA solves, the Pareto GA, and a whole vehicle ATC and all-in-one design (GA
+    at both levels) whose generations are split over 2 ranks: every value equal to the
+    1-rank solve, including the evaluation counts."""
     case = str(ROOT / "tests" / "ga_split_case.py")
     one, two = tmp_path / "one.npz", tmp_path / "two.npz"
     for command, out in (([sys.executable, case], one),
@@ -169,6 +208,10 @@ def test_a_ga_solve_on_2_ranks_equals_the_1_rank_solve_bit_for_bit(tmp_path):
     for prefix in ("rastrigin", "zdt1", "vehicle"):
         assert int(a[f"{prefix}.ranks"]) == 1 and int(b[f"{prefix}.ranks"]) == 2
         assert int(b[f"{prefix}.bytes_gathered"]) > 0
+    for method in ("atc", "all_in_one"):  # a vehicle design whose unit has 2 ranks
+        assert int(a[f"{method}.ranks"]) == 1 and int(b[f"{method}.ranks"]) == 2
+        one_rank = json.loads(str(a[f"{method}.result"]))
+        assert one_rank["model_evaluations"] > 0 and one_rank["final"]["objective"] > 0
     for key in a.files:
         if key.endswith((".ranks", ".bytes_gathered")):
             continue

@@ -306,7 +306,8 @@ class ATCDriver(Driver):
         if key not in self._subproblems:
             solver = self.subsolver_of(el) if solver is None else solver
             self._subproblems[key] = ElementSubproblem(
-                self.hierarchy, el, solver.vec_size, solver.make_driver(), free=free)
+                self.hierarchy, el, solver.vec_size, solver.make_driver(), free=free,
+                counted_rows=solver.counted_rows)
         return self._subproblems[key]
 
     def element_seed(self, element_index: int, iteration: int, inner: int) -> int:

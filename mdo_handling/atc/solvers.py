@@ -46,6 +46,12 @@ class SubSolver(ABC):
         """Population rows of a sub-problem's model (1 unless the solver is vectorized)."""
         return 1
 
+    @property
+    def counted_rows(self) -> int:
+        """Designs one model run of a sub-problem counts as in the ATC's evaluation count:
+        ``vec_size``, unless the rows of a run are shared over MPI ranks."""
+        return self.vec_size
+
     @abstractmethod
     def make_driver(self) -> Driver:
         """Return a new OpenMDAO driver for one element's sub-problem."""
@@ -164,17 +170,43 @@ class GASubSolver(SubSolver):
         return {"consistency": 1e-2, "change": 1e-2, "multiplier": 2e-2, "dual": 2e-2,
                 "objective": 1e-2}
 
+    def population_comm(self) -> object | None:
+        """The MPI ranks sharing each generation: the communicator of the study unit being
+        computed when it has several ranks and the solver is vectorized, else None
+        (:func:`mdo_handling.parallel.execution.population_comm`)."""
+        if not self.vectorized:
+            return None
+        from mdo_handling.parallel.execution import population_comm
+
+        comm = population_comm()
+        return comm if comm is not None and comm.size > 1 else None
+
     @property
     def vec_size(self) -> int:
-        """``pop_size`` when vectorized, else 1."""
+        """``pop_size`` when vectorized (its share, ``ceil(pop_size / ranks)``, when the
+        generations are split over MPI ranks), else 1."""
+        if not self.vectorized:
+            return 1
+        from mdo_handling.parallel.execution import population_share
+
+        return population_share(self.pop_size, self.population_comm())
+
+    @property
+    def counted_rows(self) -> int:
+        """``pop_size`` when vectorized, else 1: the ranks sharing a generation together
+        make the model runs of one rank, and count as it does."""
         return self.pop_size if self.vectorized else 1
 
     def make_driver(self) -> Driver:
-        """Return a :class:`~mdo_handling.ga.GADriver` with this solver's settings."""
+        """Return a :class:`~mdo_handling.ga.GADriver` with this solver's settings (its
+        generations split over the unit's MPI ranks, :meth:`population_comm`)."""
         from mdo_handling.ga import GADriver
 
+        comm = self.population_comm()
+        split = {} if comm is None else {"rows_per_run": self.vec_size,
+                                         "population_comm": comm}
         return GADriver(pop_size=self.pop_size, max_gen=self.max_gen,
-                        vectorized=self.vectorized, **self.ga_options)
+                        vectorized=self.vectorized, **split, **self.ga_options)
 
     def prepare(self, driver: Driver, seed: int,
                 warm_start: Mapping[str, np.ndarray]) -> None:
@@ -239,6 +271,11 @@ class BlockSubSolver(SubSolver):
     def vec_size(self) -> int:
         """Rows of the local block's sub-problem."""
         return self.local.vec_size
+
+    @property
+    def counted_rows(self) -> int:
+        """The local block's count per model run."""
+        return self.local.counted_rows
 
     def make_driver(self) -> Driver:
         """The local block's driver (the ATC driver builds one sub-problem per block)."""

@@ -61,12 +61,17 @@ class ElementSubproblem:
     free : sequence of str, optional
         Names of the element's variables that are design variables of this sub-problem
         (default: all); the others are held at the values :meth:`set_design` puts in.
+    counted_rows : int, optional
+        Designs one model run counts as in :attr:`counts` (default ``vec_size``; the
+        population size when MPI ranks share each run's rows).
     """
 
     def __init__(self, hierarchy: Hierarchy, element: Element, vec_size: int,
-                 driver: Driver, free: Sequence[str] | None = None) -> None:
+                 driver: Driver, free: Sequence[str] | None = None,
+                 counted_rows: int | None = None) -> None:
         self.element = element
         self.vec_size = vec_size
+        self.counted_rows = vec_size if counted_rows is None else int(counted_rows)
         self.free = tuple(v.name for v in element.variables) if free is None else tuple(free)
         self.up = hierarchy.links_to_parent(element.name)
         self.down = hierarchy.links_to_children(element.name)
@@ -156,6 +161,8 @@ class ElementSubproblem:
 
     @property
     def counts(self) -> tuple[int, int]:
-        """Model evaluations (designs evaluated) and gradient evaluations so far."""
-        return self.penalty.evaluations, self.penalty.gradient_evaluations
+        """Model evaluations (population rows computed, ``counted_rows`` per model run) and
+        gradient evaluations so far."""
+        runs = self.penalty.evaluations // self.vec_size
+        return runs * self.counted_rows, self.penalty.gradient_evaluations
 

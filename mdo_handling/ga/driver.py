@@ -321,8 +321,11 @@ class GADriver(Driver):
         seed = opts["seed"]
         rng = np.random.default_rng(seed)
         X0, n_warm = self._initial_population(layout, rng)
+        # under a population communicator the ranks share what one rank's model run of a
+        # whole population would compute (vectorized), so the runs count as a serial run's
         evaluator = ModelEvaluator(self, layout, opts["population_comm"]
-                                   or self._population_comm)
+                                   or self._population_comm,
+                                   chunk_rows=opts["pop_size"] if opts["vectorized"] else None)
         self._archive = Archive(layout.n_obj, layout.n_con)
         self._n_extra_runs = 0
         penalty = opts["constraint_handling"] == "penalty"

@@ -11,12 +11,18 @@ are replaced by finite values and an extra inequality column ``evaluation_failed
 to :data:`FAILED_VIOLATION`, so every constraint-handling rule ranks it behind any design
 that evaluated.
 
-Population split over MPI ranks: with a communicator of ``K`` ranks, each rank evaluates
-one contiguous slice of the rows (:func:`row_slices`) on its own copy of the model, the
-slices' responses are gathered on every rank (``allgather``), and the rest (failure
-filling, the GA's decisions) runs on the whole population identically everywhere. A row's
-responses do not depend on the rows evaluated beside it (the model is vectorized row by
-row), so the gathered population equals the one-rank evaluation bit for bit.
+Population split over MPI ranks: with a communicator of ``K`` ranks, the rows are cut into
+the chunks one rank alone would evaluate per model run (``chunk_rows``, at most
+``K x rows_per_run``); each rank evaluates one contiguous slice of every chunk
+(:func:`row_slices`) on its own copy of the model, the slices' responses are gathered on
+every rank (``allgather``), and the rest (failure filling, the GA's decisions) runs on the
+whole population identically everywhere. A rank whose slice of a chunk is empty (a
+one-row polish step) evaluates a copy of the chunk's last row, as the padding of a
+one-rank run does, so every rank makes the same model runs as a one-rank run of
+``chunk_rows`` rows: ``n_model_runs`` is that count on every rank, and a model counting
+its runs (the ATC's penalty) counts alike everywhere. A row's responses do not depend on
+the rows evaluated beside it (the model is vectorized row by row), so the gathered
+population equals the one-rank evaluation bit for bit.
 """
 
 from __future__ import annotations
@@ -72,16 +78,20 @@ class ModelEvaluator:
     comm : mpi4py.MPI.Comm, optional
         Ranks sharing each population (every rank holds the same driver and model); None
         evaluates every row here.
+    chunk_rows : int, optional
+        With ``comm``: the rows of one model run of a one-rank solve, which the ranks share
+        (default and upper limit ``comm.size * layout.rows``).
     """
 
-    def __init__(self, driver, layout: GenomeLayout, comm=None):
+    def __init__(self, driver, layout: GenomeLayout, comm=None, chunk_rows: int | None = None):
         self.driver = driver
         self.layout = layout
         self.comm = comm if comm is not None and comm.size > 1 else None
+        ranks = 1 if self.comm is None else int(self.comm.size)
+        self.chunk_rows = min(int(chunk_rows or ranks * layout.rows), ranks * layout.rows)
         self.n_model_runs = 0
         self.n_evaluations = 0
         self.bytes_gathered = 0
-        self._own_runs = 0
 
     def __call__(self, X: np.ndarray) -> Evaluation:
         """Evaluate the rows of ``X`` (driver-scaled genome, shape ``(n, n_var)``)."""
@@ -101,14 +111,23 @@ class ModelEvaluator:
         return Evaluation(F, G, H, Fm, Cm, failed)
 
     def _evaluate_split(self, X: np.ndarray) -> tuple[np.ndarray, ...]:
-        """This rank's slice of ``X`` evaluated here, the others gathered from their ranks."""
+        """This rank's slice of every chunk of ``X`` evaluated here (one model run per
+        chunk), the others gathered from their ranks."""
         comm = self.comm
-        start, stop = row_slices(X.shape[0], comm.size)[comm.rank]
-        mine = self._evaluate(X[start:stop])
+        if X.shape[0] == 0:
+            return self._evaluate(X)
+        mine = []
+        for start in range(0, X.shape[0], self.chunk_rows):
+            chunk = X[start:start + self.chunk_rows]
+            a, b = row_slices(chunk.shape[0], comm.size)[comm.rank]
+            # an empty slice computes the chunk's last row (the padding of a one-rank run)
+            res = self._evaluate(chunk[a:b] if b > a else chunk[-1:])
+            mine.append(tuple(r[:b - a] for r in res))
         parts = comm.allgather(mine)
-        self.bytes_gathered += sum(int(a.nbytes) for part in parts for a in part)
-        self.n_model_runs = int(comm.allreduce(self._own_runs))
-        return tuple(np.concatenate([part[k] for part in parts]) for k in range(6))
+        self.bytes_gathered += sum(int(a.nbytes) for part in parts for chunk in part
+                                   for a in chunk)
+        return tuple(np.concatenate([part[c][k] for c in range(len(mine)) for part in parts])
+                     for k in range(6))
 
     def _evaluate(self, X: np.ndarray) -> tuple[np.ndarray, ...]:
         """Raw responses of the rows of ``X`` (no failure filling), in chunks of the model's
@@ -143,7 +162,6 @@ class ModelEvaluator:
             drv._problem().model._clear_iprint()
             ok = False
         self.n_model_runs += 1
-        self._own_runs += 1
         F = lay.split_rows(drv.get_objective_values(), lay.obj_blocks, lay.n_obj)
         Fm = lay.split_rows(drv.get_objective_values(driver_scaling=False), lay.obj_blocks,
                             lay.n_obj)

@@ -93,6 +93,46 @@ def check_workers(workers: Any) -> int:
     return workers
 
 
+WORKERS_VARIABLE = "MDO_HANDLING_WORKERS"
+"""Environment variable that sets the default of ``--workers`` (e.g. ``1`` on a shared node)."""
+
+
+def default_workers() -> int:
+    """The default of ``mdo-handling run --workers``.
+
+    Under ``mpirun`` with several ranks, 1 (the ranks are the workers); else the value of
+    ``MDO_HANDLING_WORKERS`` if set; else the number of cores this process may run on
+    (``os.sched_getaffinity``, which honours a batch scheduler's CPU set; ``os.cpu_count``
+    where it does not exist). A study with fewer units than workers starts only as many
+    processes as it has units, and a study with one unit starts none.
+
+    Raises
+    ------
+    StudyError
+        If ``MDO_HANDLING_WORKERS`` is set to anything but an integer of at least 1.
+    """
+    import os
+
+    from mdo_handling.parallel.mpi import launched_ranks
+
+    if launched_ranks() > 1:
+        return 1
+    text = os.environ.get(WORKERS_VARIABLE)
+    if text is not None:
+        try:
+            value = int(text)
+        except ValueError:
+            value = 0
+        if value < 1:
+            raise StudyError([Problem(WORKERS_VARIABLE, None, WORKERS_VARIABLE,
+                                      f"{text!r} is not allowed; set it to an integer of at "
+                                      "least 1 (the default number of local worker "
+                                      "processes of `mdo-handling run`), or unset it")])
+        return value
+    affinity = getattr(os, "sched_getaffinity", None)
+    return max(1, len(affinity(0)) if affinity else (os.cpu_count() or 1))
+
+
 _UNIT_COMMS: list[Any] = []
 
 

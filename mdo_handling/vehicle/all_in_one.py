@@ -67,10 +67,17 @@ def all_in_one_problem(setup: VehicleDesignSetup, pop_size: int, seed: int, max_
         Polish iterations.
     folder : RunFolder, optional
         Gets the recorder database ``cases.sql``.
+
+    Under ``mpirun``, when the study unit has several ranks, each generation's rows are
+    split over them (the model holds ``ceil(pop_size / ranks)`` rows); the result is the
+    one-rank result.
     """
     from mdo_handling.ga import GADriver
+    from mdo_handling.parallel.execution import population_comm, population_share
 
-    n = pop_size
+    comm = population_comm()  # the unit's MPI ranks share each generation's rows
+    comm = comm if comm is not None and comm.size > 1 else None
+    n = population_share(pop_size, comm)
     model = om.Group()
     ivc = om.IndepVarComp()
     for name in setup.local:
@@ -121,9 +128,10 @@ def all_in_one_problem(setup: VehicleDesignSetup, pop_size: int, seed: int, max_
                 model.add_constraint(f"{kind}_{axle}.responses.{i}", lower=float(lo),
                                      upper=float(hi))
     model.add_objective("total.f")
-    driver = GADriver(pop_size=n, max_gen=max_gen, vectorized=True, seed=seed,
+    split = {} if comm is None else {"rows_per_run": n, "population_comm": comm}
+    driver = GADriver(pop_size=pop_size, max_gen=max_gen, vectorized=True, seed=seed,
                       stall_generations=stall_generations, ftol=ftol, polish_method=polish,
-                      polish_maxiter=polish_maxiter, disp=False)
+                      polish_maxiter=polish_maxiter, disp=False, **split)
     start = {f"design.{name}": np.array([[float(np.clip(setup.reference_values[name],
                                                         *setup.bounds[name]))]])
              for name in setup.local}
