@@ -35,6 +35,12 @@ MICRO = """  micro:                       # two concepts at the smallest real bu
     design:
       method: all_in_one
       all_in_one: {pop_size: 4, max_generations: 1, stall_generations: 1, polish: none}
+  micro3:                      # three concepts on two ranks: a group asks for the third
+    brand_concepts:
+      brands: [MINI, Lexus, Volvo]
+    design:
+      method: all_in_one
+      all_in_one: {pop_size: 4, max_generations: 1, stall_generations: 1, polish: none}
 """
 
 HAVE_MPI = importlib.util.find_spec("mpi4py") is not None and shutil.which("mpiexec")
@@ -188,6 +194,28 @@ def test_mpirun_2_gives_the_serial_values(serial, tmp_path):
     assert _values(got) == _values(expected)
     assert (out / "concepts" / "lexus" / "cases.sql").stat().st_size > 0
     assert json.loads((out / "status.json").read_text())["state"] == "finished"
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("scale_out")
+@needs_mpi
+def test_mpirun_hands_out_more_units_than_ranks_and_gives_the_serial_values(serial,
+                                                                           tmp_path):
+    study, _ = serial
+    expected = json.loads((api.run_study(study, tmp_path / "serial3", profile="micro3",
+                                         quiet=True) / "results.json").read_text())
+    out = tmp_path / "mpi3"
+    proc = subprocess.run(["mpiexec", "-n", "2", sys.executable, "-m", "mdo_handling.cli",
+                           "run", str(study), "--profile", "micro3", "--out", str(out)],
+                          capture_output=True, text=True, env=_env(), timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    got = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    assert _values(got) == _values(expected)
+    assert list(got["concepts"]) == ["MINI", "Lexus", "Volvo"]
+    steps = [s["step"] for s in json.loads((out / "status.json").read_text())["steps"]]
+    assert [steps.count(f"concept {b}") for b in ("MINI", "Lexus", "Volvo")] == [1, 1, 1]
+    for brand in ("MINI", "Lexus", "Volvo"):  # every concept's lines reach rank 0's output
+        assert f"{brand}: " in proc.stderr
 
 
 @pytest.mark.slow

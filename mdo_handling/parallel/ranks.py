@@ -7,13 +7,18 @@ the units of one :func:`~mdo_handling.parallel.units.run_units` call:
 1. rank 0 says which units are still to compute (``--resume`` keeps finished ones) and
    every rank takes that list;
 2. the ranks form ``G = min(K, units)`` groups (``comm.Split``, colour ``rank % G``);
-   group ``g`` computes units ``g, g + G, ...``. With more ranks than units a group has
+   group ``g`` starts with unit ``g``, and a group that finishes a unit asks rank 0 for the
+   next one not yet handed out (the first free group gets it, as in a local worker pool;
+   rank 0 answers between its own progress lines). With more ranks than units a group has
    several ranks: its communicator is the unit's (:func:`~mdo_handling.parallel.execution.
    unit_communicator`), over which a GA solve splits its generations;
 3. the first rank of each group sends its progress lines (non-blocking) and, per unit, the
    result and files to rank 0, which prints the lines between its own, writes the files
    and calls ``on_done``;
 4. rank 0 broadcasts all results, so every rank continues the study identically.
+
+Which group computes a unit does not change its result (each unit carries its own seed,
+and a GA split over a group's ranks equals the one-rank solve).
 
 A unit that fails on another rank is reported by rank 0 with the unit, the rank and the
 error; the run is marked failed and ``mpirun`` ends the remaining ranks.
@@ -29,8 +34,10 @@ from mdo_handling.parallel.execution import unit_communicator
 from mdo_handling.parallel.units import Unit, compute_detached, write_files
 from mdo_handling.progress import Progress, active, using
 
-TAG_LINE, TAG_STATUS, TAG_DONE, TAG_FAILED = 11, 12, 13, 14
+TAG_LINE, TAG_STATUS, TAG_DONE, TAG_FAILED, TAG_REQUEST = 11, 12, 13, 14, 15
 """Message tags towards rank 0."""
+TAG_ASSIGN = 16
+"""Message tag of rank 0's answer to a request: the index of the next unit, or None."""
 
 
 class RankRelay(Progress):
@@ -69,11 +76,17 @@ class Collector:
     """Rank 0's side: receives the other ranks' messages and finished units."""
 
     def __init__(self, comm: Any, folder: Any, progress: Any, units: list[Unit],
-                 on_done: Callable[[Unit, Any], None]):
+                 on_done: Callable[[Unit, Any], None], groups: int):
         self.comm, self.folder, self.progress = comm, folder, progress
         self.units = {u.key: u for u in units}
         self.on_done = on_done
         self.results: dict[str, Any] = {}
+        self.queue = list(range(groups, len(units)))  # units not yet handed out
+        self.leaders_left = groups - 1  # other groups still to be told "no more units"
+
+    def next_unit(self) -> int | None:
+        """Hand out the next unit (its index), None when every unit is handed out."""
+        return self.queue.pop(0) if self.queue else None
 
     def _handle(self, message: Any, tag: int, source: int) -> None:
         if tag == TAG_LINE:
@@ -85,6 +98,10 @@ class Collector:
         elif tag == TAG_DONE:
             key, result, files = message
             self.finish(self.units[key], result, files)
+        elif tag == TAG_REQUEST:
+            index = self.next_unit()
+            self.leaders_left -= index is None
+            self.comm.send(index, dest=source, tag=TAG_ASSIGN)
         elif tag == TAG_FAILED:
             key, text = message
             raise RuntimeError(f"unit {key!r} failed on MPI rank {source}:\n{text}")
@@ -105,11 +122,12 @@ class Collector:
             self._handle(self.comm.recv(source=source, tag=tag), tag, source)
 
     def wait_for_all(self) -> None:
-        """Receive until every unit's result is in."""
+        """Receive until every unit's result is in and every other group has been told
+        that no unit is left."""
         from mpi4py import MPI
 
         status = MPI.Status()
-        while len(self.results) < len(self.units):
+        while len(self.results) < len(self.units) or self.leaders_left > 0:
             message = self.comm.recv(source=MPI.ANY_SOURCE, tag=MPI.ANY_TAG, status=status)
             self._handle(message, status.Get_tag(), status.Get_source())
 
@@ -158,37 +176,39 @@ def run_over_ranks(units: list[Unit], folder: Any, progress: Callable[[str], Non
         return {}
     groups = min(comm.size, len(todo))
     colour = comm.rank % groups
-    group = comm.Split(colour, comm.rank)
+    group = comm.Split(colour, comm.rank)  # rank 0 is the first rank of group 0
     try:
-        mine = todo[colour::groups]
         if comm.rank == 0:
-            results = _root(comm, group, mine, todo, folder, progress, on_done)
+            results = _root(comm, group, colour, todo, folder, progress, on_done, groups)
         else:
-            _other(comm, group, mine)
+            _other(comm, group, colour, todo)
             results = None
         return comm.bcast(results, root=0)
     finally:
         group.Free()
 
 
-def _root(comm, group, mine, todo, folder, progress, on_done) -> dict[str, Any]:
+def _root(comm, group, index, todo, folder, progress, on_done, groups) -> dict[str, Any]:
     run_progress = active() or progress
-    collector = Collector(comm, folder, run_progress, todo, on_done)
+    collector = Collector(comm, folder, run_progress, todo, on_done, groups)
     relay = DrainingProgress(run_progress, collector)
     with using(relay), unit_communicator(group):
-        for unit in mine:
+        while index is not None:
+            unit = todo[index]
             result, files = compute_detached(unit, relay)
             collector.finish(unit, result, files)
-            collector.drain()
+            collector.drain()  # the requests that came first get the next units first
+            index = group.bcast(collector.next_unit(), root=0)
     collector.wait_for_all()
     return {u.key: collector.results[u.key] for u in todo}
 
 
-def _other(comm, group, mine) -> None:
+def _other(comm, group, index, todo) -> None:
     first = group.rank == 0
     relay = RankRelay(comm) if first else Silent()
     with using(relay), unit_communicator(group):
-        for unit in mine:
+        while index is not None:
+            unit = todo[index]
             try:
                 result, files = compute_detached(unit, relay)
             except Exception:
@@ -196,6 +216,10 @@ def _other(comm, group, mine) -> None:
                     relay.close()
                     comm.send((unit.key, traceback.format_exc()), dest=0, tag=TAG_FAILED)
                 raise
+            following = None
             if first:
                 comm.send((unit.key, result, files), dest=0, tag=TAG_DONE)
+                comm.send(None, dest=0, tag=TAG_REQUEST)
+                following = comm.recv(source=0, tag=TAG_ASSIGN)
+            index = group.bcast(following, root=0)
     relay.close()
