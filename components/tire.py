@@ -225,6 +225,36 @@ def lateral_force(
     return peak * np.sin(shape * np.arctan(stiff * phi)) + sv
 
 
+def _slip_terms(alpha_deg, fz_n, gamma_deg, coeffs) -> dict[str, np.ndarray]:
+    """The intermediate terms of B.31 and of its slip-angle slope (module notes)."""
+    shape, peak, bcd, curv, sh, sv = _mf_terms(fz_n, gamma_deg, coeffs)
+    b = bcd / (shape * peak)
+    x = np.asarray(alpha_deg) + sh
+    bx = b * x
+    phi = (1.0 - curv) * x + curv / b * np.arctan(bx)
+    u = b * phi
+    g = shape * np.arctan(u)
+    common = peak * np.cos(g) * shape / (1.0 + u**2)
+    return {"shape": shape, "peak": peak, "bcd": bcd, "curv": curv, "sv": sv, "b": b,
+            "x": x, "bx": bx, "phi": phi, "g": g, "common": common, "dfy_dphi": common * b,
+            "dphi_dx": (1.0 - curv) + curv / (1.0 + bx**2)}
+
+
+def lateral_force_and_slope(
+    alpha_deg: ArrayLike,
+    fz_n: ArrayLike,
+    gamma_deg: ArrayLike = 0.0,
+    coeffs: Mapping[str, float] = MF_REFERENCE,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return B.31's force ``Fy`` (N) and its slip-angle slope ``dFy/dalpha`` (N/deg).
+
+    The two entries of :func:`lateral_force_partials` a slip-angle solve needs, by the
+    same operations (equal to them bit for bit), without the camber and load partials.
+    """
+    t = _slip_terms(alpha_deg, fz_n, gamma_deg, coeffs)
+    return t["peak"] * np.sin(t["g"]) + t["sv"], t["dfy_dphi"] * t["dphi_dx"]
+
+
 def lateral_force_partials(
     alpha_deg: ArrayLike,
     fz_n: ArrayLike,
@@ -248,18 +278,12 @@ def lateral_force_partials(
     c = coeffs
     z = np.asarray(fz_n) * KN_PER_N
     gamma = np.asarray(gamma_deg)
-    shape, peak, bcd, curv, sh, sv = _mf_terms(fz_n, gamma_deg, coeffs)
-    b = bcd / (shape * peak)
-    x = np.asarray(alpha_deg) + sh
-    bx = b * x
-    phi = (1.0 - curv) * x + curv / b * np.arctan(bx)
-    u = b * phi
-    g = shape * np.arctan(u)
-    common = peak * np.cos(g) * shape / (1.0 + u**2)
-    dfy_dphi = common * b
+    t = _slip_terms(alpha_deg, fz_n, gamma_deg, coeffs)
+    shape, peak, bcd, curv, sv = t["shape"], t["peak"], t["bcd"], t["curv"], t["sv"]
+    b, x, bx, phi, g = t["b"], t["x"], t["bx"], t["phi"], t["g"]
+    common, dfy_dphi = t["common"], t["dfy_dphi"]
     dfy_db = common * phi + dfy_dphi * curv * (x / (b * (1.0 + bx**2)) - np.arctan(bx) / b**2)
-    dphi_dx = (1.0 - curv) + curv / (1.0 + bx**2)
-    d_alpha = dfy_dphi * dphi_dx
+    d_alpha = dfy_dphi * t["dphi_dx"]
     a3, a4, a5 = _coeff(c, "a3"), _coeff(c, "a4"), _coeff(c, "a5")
     sign = np.sign(np.real(gamma))
     bcd0 = a3 * np.sin(2.0 * np.arctan(z / a4))

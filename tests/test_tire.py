@@ -278,3 +278,23 @@ def test_population_bad_input_is_flagged_without_nan():
         assert np.all(np.isfinite(prob.get_val(name)))
     assert_near_equal(prob.get_val("cornering_stiffness")[0, 0],
                       float(tire.cornering_stiffness(FZ_FRONT, 2203.0, 11.21)), 1e-12)
+
+
+def test_force_and_slope_equal_the_full_partials_and_the_complex_step_slope():
+    """The slip-angle solve's lean evaluation: bit for bit the force and slope of
+    ``lateral_force_partials``, and the slope equals a complex-step derivative of the
+    forward B.31 ``lateral_force`` (an independent route), stacked tires included."""
+    rng = np.random.default_rng(4)
+    alpha = rng.uniform(-8.0, 8.0, 40)
+    fz = np.stack([rng.uniform(1500.0, 7000.0, 40), rng.uniform(1500.0, 7000.0, 40)])
+    gamma = rng.uniform(-3.0, 3.0, 40)
+    coeffs = {**tire.MF_REFERENCE, "a3": rng.uniform(1000.0, 1600.0, 40)}
+    fy, slope = tire.lateral_force_and_slope(alpha, fz, gamma, coeffs)
+    assert fy.shape == slope.shape == (2, 40)
+    for k in range(2):
+        full = tire.lateral_force_partials(alpha, fz[k], gamma, coeffs)
+        assert fy[k].tobytes() == full["fy"].tobytes()
+        assert slope[k].tobytes() == full["d_alpha"].tobytes()
+        h = 1e-30
+        cs = np.imag(tire.lateral_force(alpha + 1j * h, fz[k], gamma, coeffs)) / h
+        assert np.allclose(slope[k], cs, rtol=1e-12, atol=1e-9)

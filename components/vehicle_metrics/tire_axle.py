@@ -39,6 +39,7 @@ from components.tire import (
     camber_stiffness,
     combined_slip_factor,
     cornering_stiffness,
+    lateral_force_and_slope,
     lateral_force_partials,
 )
 from components.vehicle_metrics.loads import (
@@ -57,6 +58,8 @@ below 1e-12 of the force after 5 steps at 0.4 g)."""
 
 SLIP_TOLERANCE = 1e-8
 """Largest relative force residual of the previous step accepted as converged."""
+
+AXLES = ("front", "rear")
 
 
 def tire_coefficients(p: Mapping[str, np.ndarray], column: bool = False) -> dict:
@@ -90,10 +93,11 @@ def axle_slip_angle(
     the feasibility checks then flag the design as not finite.
     """
     alpha = linear_tire_slip_angle(force, loads, gamma_deg, coeffs, share)
+    both = np.stack(np.broadcast_arrays(*loads))  # the two tires in one evaluation
     for _ in range(NEWTON_ITERATIONS):
-        parts = [lateral_force_partials(alpha, fz, gamma_deg, coeffs) for fz in loads]
-        total = sum(s * d["fy"] for s, d in zip(share, parts, strict=True))
-        slope = sum(s * d["d_alpha"] for s, d in zip(share, parts, strict=True))
+        fy, d_alpha = lateral_force_and_slope(alpha, both, gamma_deg, coeffs)
+        total = share[0] * fy[0] + share[1] * fy[1]
+        slope = share[0] * d_alpha[0] + share[1] * d_alpha[1]
         alpha = alpha - (total - force) / slope
     converged = (np.abs(np.real(total - force)) <= SLIP_TOLERANCE * np.abs(np.real(force))
                  + 1e-9) & (np.real(slope) > 0.0)
@@ -146,23 +150,32 @@ def operating_point(
     comp = 1.0 if config.compliance else 0.0
     forces = dict(zip(("front", "rear"), axle_forces(p, ay, config), strict=True))
     coeffs = tire_coefficients(p)
-    out = {}
-    for axle in ("front", "rear"):
+    gammas, shares = [], []
+    for axle in AXLES:
         gamma_rad = phi * p[f"roll_camber_{axle}"] - comp * forces[axle] * p[
             f"lat_force_camber_compliance_{axle}"]
-        gamma = gamma_rad * PER_DEG if config.roll or config.compliance else 0.0 * ay
+        gammas.append(gamma_rad * PER_DEG if config.roll or config.compliance else 0.0 * ay)
         fx = p.get(f"drive_force_{axle}")
-        share = (1.0, 1.0) if fx is None else tuple(
-            combined_slip_factor(fx, fz, p["combined_slip_exponent"]) for fz in loads[axle])
-        alpha = linear_tire_slip_angle(forces[axle], loads[axle], gamma, coeffs, share)
-        ok = np.isfinite(np.real(alpha))
-        if config.tangent_tire:
-            solved = axle_slip_angle(forces[axle], loads[axle], gamma, coeffs, share)
-            ok = np.isfinite(np.real(solved))
-            alpha = np.where(ok, solved, np.where(np.isfinite(np.real(alpha)), alpha, 0.0))
-        out[axle] = {"fz_in": loads[axle][0], "fz_out": loads[axle][1], "gamma": gamma,
-                     "force": forces[axle], "alpha": alpha, "ok": ok}
-    return out
+        shares.append((1.0, 1.0) if fx is None else tuple(
+            combined_slip_factor(fx, fz, p["combined_slip_exponent"]) for fz in loads[axle]))
+    # both axles in one solve (a leading axis front, rear): elementwise the same operations
+    shape = np.broadcast_shapes(*(np.shape(x) for a in AXLES for x in (forces[a], *loads[a])))
+
+    def stacked(items) -> np.ndarray:
+        return np.stack([np.broadcast_to(x, shape) for x in items])
+
+    force = stacked(forces[a] for a in AXLES)
+    tire_loads = tuple(stacked(loads[a][i] for a in AXLES) for i in (0, 1))
+    gamma, share = stacked(gammas), tuple(stacked(s[i] for s in shares) for i in (0, 1))
+    alpha = linear_tire_slip_angle(force, tire_loads, gamma, coeffs, share)
+    ok = np.isfinite(np.real(alpha))
+    if config.tangent_tire:
+        solved = axle_slip_angle(force, tire_loads, gamma, coeffs, share)
+        ok = np.isfinite(np.real(solved))
+        alpha = np.where(ok, solved, np.where(np.isfinite(np.real(alpha)), alpha, 0.0))
+    return {axle: {"fz_in": loads[axle][0], "fz_out": loads[axle][1], "gamma": gammas[i],
+                   "force": forces[axle], "alpha": alpha[i], "ok": ok[i]}
+            for i, axle in enumerate(AXLES)}
 
 
 def axle_characteristics(
