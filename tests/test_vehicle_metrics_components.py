@@ -242,3 +242,31 @@ def test_metric_reading_an_unknown_response_is_a_clear_error():
     prob.model.add_subsystem("m", MetricsComp(metrics=[Bad()], vec_size=1))
     with pytest.raises(ValueError, match=r"reads.*\['no_such_response'\]"):
         prob.setup()
+
+
+@pytest.mark.parametrize("comp_class", [SteadyStateComp, TransientComp])
+def test_trailing_copies_of_a_design_are_evaluated_once_with_the_same_outputs(ref,
+                                                                              comp_class):
+    """A population whose last rows copy one design (a padded GA chunk) gives every row the
+    outputs of a population of distinct designs holding the same designs, bit for bit."""
+    from components.vehicle_metrics.components import distinct_rows
+
+    n, m = 8, 3
+    scale = np.linspace(1.0, 1.05, n)
+    distinct = {k: np.repeat(v, n) * scale for k, v in ref.items()}
+    padded = {k: np.concatenate([v[:m], np.repeat(v[m - 1:m], n - m)])
+              for k, v in distinct.items()}
+    assert distinct_rows(padded) == m and distinct_rows(distinct) == n
+    runs = {}
+    for label, p in (("distinct", distinct), ("padded", padded)):
+        prob = om.Problem(reports=False)
+        prob.model.add_subsystem("c", comp_class(vec_size=n), promotes=["*"])
+        prob.setup()
+        for k, v in p.items():
+            prob.set_val(k, v)
+        prob.run_model()
+        runs[label] = {k: prob.get_val(k).copy() for k in comp_class.OUTPUTS}
+    for k in comp_class.OUTPUTS:
+        a, b = runs["distinct"][k], runs["padded"][k]
+        assert a[:m].tobytes() == b[:m].tobytes(), k
+        assert np.array_equal(b[m:], np.repeat(b[m - 1:m], n - m), equal_nan=True), k

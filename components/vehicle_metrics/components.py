@@ -130,10 +130,20 @@ class _PopulationComp(om.ExplicitComponent, abc.ABC):
         """Return the outputs of the population; each concrete component defines it."""
 
     def compute(self, inputs, outputs) -> None:
+        """Evaluate the population; a trailing run of copies of one design (the padding of
+        a short GA chunk, a one-row polish step, a design broadcast to every row) is
+        evaluated once and copied (:func:`distinct_rows`): the designs are independent, so
+        the outputs are those of the whole population."""
+        p = {k: inputs[k] for k in ALL_INPUTS}
+        n = self.options["vec_size"]
+        m = distinct_rows(p)
         with np.errstate(all="ignore"):
-            out = self._evaluate({k: inputs[k] for k in ALL_INPUTS})
+            out = self._evaluate(p if m == n else {k: v[:m] for k, v in p.items()})
         for name in self.OUTPUTS:
-            outputs[name] = out[name] if self.under_complex_step else np.real(out[name])
+            value = out[name] if self.under_complex_step else np.real(out[name])
+            if m < n:
+                value = np.concatenate([value, np.repeat(value[-1:], n - m)])
+            outputs[name] = value
 
     def compute_partials(self, inputs, partials) -> None:
         """Complex-step (or central-difference) derivatives of every declared pair.
@@ -182,6 +192,22 @@ class _PopulationComp(om.ExplicitComponent, abc.ABC):
                 v = np.real(v).reshape(2, m, n)
                 derivs[name] = (v[0] - v[1]) / (2.0 * h)
         return derivs
+
+
+def distinct_rows(p: Mapping[str, np.ndarray]) -> int:
+    """Return the rows up to and including the first of the trailing copies of the last row.
+
+    ``m`` such that rows ``m - 1, ..., N - 1`` of every input are equal (``N`` when the
+    last two rows differ anywhere); a row with a ``nan`` input never counts as a copy.
+    """
+    first = next(iter(p.values()))
+    n = np.shape(first)[0]
+    same = np.ones(n, dtype=bool)
+    for value in p.values():
+        v = np.asarray(value)
+        same &= np.all((v == v[-1:]).reshape(n, -1), axis=1)
+    differs = np.flatnonzero(~same)  # rows unlike the last one
+    return int(differs[-1]) + 2 if differs.size else 1
 
 
 PROBE_ROWS = 4096
