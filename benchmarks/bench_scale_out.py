@@ -19,6 +19,7 @@ Usage::
     python benchmarks/bench_scale_out.py                      # brand_concepts, fast
     python benchmarks/bench_scale_out.py --repeats 3
     python benchmarks/bench_scale_out.py --study studies/pareto_selection.yaml
+    python benchmarks/bench_scale_out.py --profile "" --baseline /tmp/prev   # vs a checkout
 """
 
 from __future__ import annotations
@@ -55,15 +56,17 @@ def values(results):
 
 
 def run_once(prefix: list[str], extra: list[str], study: str, profile: str | None,
-             out: Path) -> float:
-    """Run one configuration into ``out``; return its wall time (s)."""
+             out: Path, code: Path = ROOT) -> float:
+    """Run one configuration into ``out`` with the package of ``code``; return its wall
+    time (s)."""
     command = [*prefix, sys.executable, "-m", "mdo_handling.cli", "run", study, "--out",
                str(out), "-q", *(["--profile", profile] if profile else []), *extra]
     env = {**os.environ, "OPENMDAO_REPORTS": "0", "MPLBACKEND": "Agg",
-           "PYTHONPATH": os.pathsep.join([str(ROOT), *filter(None, [
+           "PYTHONPATH": os.pathsep.join([str(code), *filter(None, [
                os.environ.get("PYTHONPATH")])])}
     t0 = time.perf_counter()
-    proc = subprocess.run(command, env=env, capture_output=True, text=True)
+    # the working directory is the tree too: ``python -m`` puts it first on sys.path
+    proc = subprocess.run(command, env=env, capture_output=True, text=True, cwd=code)
     seconds = time.perf_counter() - t0
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(command)} failed ({proc.returncode}):\n"
@@ -77,12 +80,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--study", default="studies/brand_concepts.yaml")
     parser.add_argument("--profile", default="fast")
     parser.add_argument("--repeats", type=int, default=1)
+    parser.add_argument("--baseline", type=Path, default=None,
+                        help="a checkout of an earlier commit (git worktree add DIR REV): "
+                        "its serial run is timed beside this tree's, values compared")
+    parser.add_argument("--only-serial", action="store_true",
+                        help="serial runs only (with --baseline: the implementations)")
     args = parser.parse_args(argv)
+    args.study = str(Path(args.study).resolve())  # the runs start in the measured tree
     configurations = dict(CONFIGURATIONS)
+    if args.only_serial:
+        configurations = {"serial": configurations["serial"]}
+    code = {name: ROOT for name in configurations}
+    if args.baseline is not None:
+        configurations[f"serial, {args.baseline}"] = configurations["serial"]
+        code[f"serial, {args.baseline}"] = args.baseline.resolve()
     if shutil.which("mpiexec") is None:
         print("mpiexec not found (pip install '.[mpi]'): MPI column left out",
               file=sys.stderr)
-        configurations.pop("mpirun -n 2")
+        configurations.pop("mpirun -n 2", None)
     times: dict[str, list[float]] = {name: [] for name in configurations}
     differ: list[str] = []
     unit_times: dict[str, float] = {}
@@ -91,7 +106,8 @@ def main(argv: list[str] | None = None) -> int:
         for k in range(args.repeats):
             for i, (name, (prefix, extra)) in enumerate(configurations.items()):
                 out = Path(tmp) / f"run{k}_{i}"
-                times[name].append(run_once(prefix, extra, args.study, args.profile, out))
+                times[name].append(run_once(prefix, extra, args.study, args.profile, out,
+                                            code[name]))
                 raw = json.loads((out / "results.json").read_text())
                 got = values(raw)
                 if reference is None:
@@ -109,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, ts in times.items():
         t = statistics.median(ts)
         speedup = serial / t
-        eff = "-" if name == "serial" else f"{speedup / 2:.2f}"
+        eff = "-" if name.startswith("serial") else f"{speedup / 2:.2f}"
         print(f"| {name} | {t:.1f} | {speedup:.2f} | {eff} |")
     if unit_times:
         units = sorted(unit_times.values(), reverse=True)
