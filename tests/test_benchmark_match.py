@@ -232,3 +232,27 @@ def test_fast_profile_through_the_cli(fast_run):
     assert res["stop_reason"] in ("converged", "iteration_limit")
     assert res["converged"] == (res["stop_reason"] == "converged")
     assert (out / "history.csv").is_file() and (out / "cases.sql").is_file()
+
+
+@pytest.mark.slow
+def test_the_all_in_one_method_runs_to_a_report(tmp_path):
+    """``design.method: all_in_one`` on case study 4: the run finishes with its tables and a
+    report that says how the design was found (no targets, so no consistency table)."""
+    from mdo_handling import api
+    from tests.study_copies import shipped_study_copy
+
+    study = shipped_study_copy(tmp_path, """  aio_micro:
+    design:
+      method: all_in_one
+      all_in_one: {pop_size: 4, max_generations: 1, stall_generations: 1, polish: none}
+""", name="benchmark_match")
+    out = api.run_study(study, tmp_path / "run", profile="aio_micro", quiet=True)
+    status = json.loads((out / "status.json").read_text(encoding="utf-8"))
+    assert status["state"] == "finished"
+    results = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    assert results["method"] == "all_in_one" and results["model_evaluations"] > 0
+    report = (out / "report.md").read_text(encoding="utf-8")
+    assert "All-in-one GA" in report and f"{results['model_evaluations']} model" in report
+    assert "Consistency of the final design" not in report
+    assert not (out / "tables" / "consistency.csv").exists()
+    assert (out / "tables" / "bushings_rear.csv").is_file()

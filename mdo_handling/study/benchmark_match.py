@@ -317,15 +317,17 @@ def report(folder, results: dict[str, Any]) -> None:
         write_suspension_figures(susp, designs, stiff, folder.path("figures"),
                                  prefix=f"{axle}_{susp.id}")
 
-    c_head = ["variable", "units", "level-1 target", "level-2 response", "relative gap"]
-    c_rows = []
-    for axle, lv in results["level2"].items():
-        for k, t in lv["targets"].items():
-            c_rows.append([k, units.get(k) or "-", t, lv["responses"][k],
-                           results["consistency"]["per_variable"][k]])
-        c_rows.append([f"hardpoints_{axle}", "packaging half-widths", "-", "-",
-                       results["consistency"]["per_variable"][f"hardpoints_{axle}"]])
-    folder.write_table("consistency", c_head, c_rows, 4)
+    cascade = results.get("method", "atc") == "atc"
+    if cascade:  # the all-in-one design has no targets: consistent by construction
+        c_head = ["variable", "units", "level-1 target", "level-2 response", "relative gap"]
+        c_rows = []
+        for axle, lv in results["level2"].items():
+            for k, t in lv["targets"].items():
+                c_rows.append([k, units.get(k) or "-", t, lv["responses"][k],
+                               results["consistency"]["per_variable"][k]])
+            c_rows.append([f"hardpoints_{axle}", "packaging half-widths", "-", "-",
+                           results["consistency"]["per_variable"][f"hardpoints_{axle}"]])
+        folder.write_table("consistency", c_head, c_rows, 4)
 
     if a3[0] is not None:
         fig = cornering_stiffness_curves({"original": (a3[0], a4[0]),
@@ -343,19 +345,31 @@ def report(folder, results: dict[str, Any]) -> None:
     cons = results["consistency"]
     status = ("converged" if results["converged"] else
               f"did NOT converge (stopped on {results['stop_reason']})")
+    if cascade:
+        run_line = (
+            f"ATC {status} after {results['iterations']} outer iterations, "
+            f"{results['subproblem_solves']} sub-problem solves, "
+            f"{results['model_evaluations']} model evaluations "
+            f"({results['infeasible_evaluations']} infeasible, penalized), "
+            f"{results['wall_time_s']:.1f} s. Final consistency: max relative target/response "
+            f"gap {cons['max_rel']:.3g} of each link's scale (the larger of |Table 10 value| "
+            "and the reference components' value; tolerance of the ATC run "
+            f"{results['tolerances']['consistency']:g}).\n")
+    else:
+        run_line = (
+            f"All-in-one GA over the component-level and free level-1 variables "
+            f"(`design.method: all_in_one`): {results['iterations']} generations, stopped on "
+            f"{results['stop_reason']}, {results['model_evaluations']} model evaluations "
+            f"({results['infeasible_evaluations']} infeasible, penalized), "
+            f"{results['wall_time_s']:.1f} s; every level is the same physical car (no "
+            "targets to reconcile).\n")
     lines = [
         "# Benchmark matching (case study 4)\n",
         f"Vehicle `{Path(results['reference']['vehicle']).name}` redesigned toward "
         f"**{results['benchmark']['name'] or 'the benchmark'}** on "
         f"{len(results['benchmark']['matched'])} metrics; redesigned axles: "
         f"{', '.join(results['level2']) or 'none'} (wheel-side points and bushings).\n",
-        f"ATC {status} after {results['iterations']} outer iterations, "
-        f"{results['subproblem_solves']} sub-problem solves, {results['model_evaluations']} "
-        f"model evaluations ({results['infeasible_evaluations']} infeasible, penalized), "
-        f"{results['wall_time_s']:.1f} s. Final consistency: max relative target/response gap "
-        f"{cons['max_rel']:.3g} of each link's scale (the larger of |Table 10 value| and the "
-        "reference components' value; tolerance of the ATC run "
-        f"{results['tolerances']['consistency']:g}).\n",
+        run_line,
         f"Benchmark-matching objective: original (the vehicle file, Table 10) "
         f"{results['reference']['objective']:.4f}; the reference hardpoints and bushings "
         f"with the other variables of the file "
@@ -387,7 +401,8 @@ def report(folder, results: dict[str, Any]) -> None:
                   f"{results['level2'][axle]['suspension']}_geometry.png)\n",
                   f"![{axle} bump curves](figures/{axle}_"
                   f"{results['level2'][axle]['suspension']}_bump_curves.png)\n"]
-    lines += ["\n## Consistency of the final design\n", markdown_table(c_head, c_rows, 4)]
+    if cascade:
+        lines += ["\n## Consistency of the final design\n", markdown_table(c_head, c_rows, 4)]
     from mdo_handling.reporting.method_comparison import comparison_section
 
     lines += comparison_section(folder, {"vehicle B": results})
@@ -396,7 +411,8 @@ def report(folder, results: dict[str, Any]) -> None:
                   f"Cornering stiffness at 3.6 kN: original {c_ref:.0f} N/deg, optimized "
                   f"{c_opt:.0f} N/deg (same tire front and rear, as in case study 4).\n",
                   "![tire](figures/tire_cornering_stiffness.png)\n"]
-    lines += ["\n![ATC convergence](figures/atc_convergence.png)\n"]
+    if results["history"]:
+        lines += ["\n![ATC convergence](figures/atc_convergence.png)\n"]
     folder.write_text("report.md", "\n".join(lines))
 
 
