@@ -57,3 +57,6 @@ profiles:
       ga: {pop_size: 6, max_generations: 1, stall_generations: 1, polish: SLSQP, polish_maxiter: 2}
       level2: {pop_size: 24, max_generations: 1, maxiter: 5}
       atc: {max_iter: 2}
+  compare:                     # the cascade beside the all-in-one yardstick (issue 13)
+    design:
+      all_in_one: {compare: true}
