@@ -8,6 +8,9 @@
   the top element minimizes ``z1^2 + z2^2``, the children compute ``z3`` and ``z6``, and
   ``z11`` is a linking variable shared by both children. All-in-one optimum
   ``f* = 17.59`` (Kim et al. 2003).
+* :func:`creep_hierarchy` — a top that wants its target at 3 and a child that can only
+  reach 1: with a large constant weight the outer iteration creeps to the bound (the
+  optimum ``a = u = 1``, ``f* = 4.01``) by a fixed fraction of the rest per iteration.
 
 The element groups are vectorized over the population axis (``vec_size``). The tests compute
 the all-in-one optima independently (see ``quadratic_all_in_one``/``geometric_all_in_one``).
@@ -310,3 +313,34 @@ def quadratic_coordination_all_in_one() -> tuple[np.ndarray, float]:
 
     sol = minimize(f, np.zeros(6), method="BFGS", options={"gtol": 1e-12})
     return sol.x, float(sol.fun)
+
+
+# -- a target that creeps to the child's bound ---------------------------------------------
+
+
+def creep_top(n: int) -> om.Group:
+    """f0 = (a - 3)^2: the top wants its target a at 3."""
+    g = om.Group()
+    g.add_subsystem("f", om.ExecComp("f0 = (a - 3)**2", f0={"shape": (n,)},
+                                     a={"shape": (n,)}, has_diag_partials=True),
+                    promotes=["*"])
+    return g
+
+
+def creep_child(n: int) -> om.Group:
+    """fc = 0.01 u^2, r = u with -1 <= u <= 1: the child reaches at most 1."""
+    g = om.Group()
+    g.add_subsystem("f", om.ExecComp(["fc = 0.01 * u**2", "r = u"], fc={"shape": (n,)},
+                                     u={"shape": (n,)}, r={"shape": (n,)},
+                                     has_diag_partials=True), promotes=["*"])
+    return g
+
+
+def creep_hierarchy() -> Hierarchy:
+    """The creep problem (module notes): optimum a = u = 1, f* = (1 - 3)^2 + 0.01 = 4.01."""
+    top = Element(name="top", level=1, factory=creep_top, objective="f0",
+                  targets=[Variable("a", -5.0, 5.0, 0.0, path="a")])
+    child = Element(name="c", level=2, parent="top", factory=creep_child, objective="fc",
+                    local_vars=[Variable("u", -1.0, 1.0, 0.0, path="u")],
+                    responses=[Response("r", "r")])
+    return Hierarchy([top, child], [Link("top", "a", "c", "r")])

@@ -25,6 +25,7 @@ from mdo_handling.atc import (
 from mdo_handling.atc.history import read_history_csv
 from mdo_handling.reporting.atc_figures import plot_atc_convergence
 from tests.atc_problems import (
+    creep_hierarchy,
     chain_all_in_one,
     chain_hierarchy,
     geometric_all_in_one,
@@ -342,3 +343,25 @@ def test_ga_generations_inside_the_atc_are_in_its_recorder(tmp_path):
     assert order[0] == "ATC" and order[1] == "GA"
     name = ga[0][0].name
     assert name.startswith("rank0:ATCDriver|") and "|GA." in name
+
+
+def test_extrapolation_shortens_a_creep_to_the_same_optimum(quadratic_optimum):
+    """A large constant weight makes the target creep to the child's bound; over-relaxing
+    the outer iteration (``extrapolation``) gets to the same optimum (a = u = 1, f* = 4.01,
+    closed form) in fewer iterations, and leaves the quadratic benchmark's optimum alone."""
+    runs = {omega: run_atc(creep_hierarchy(), subsolver=GradientSubSolver(),
+                           initial_weight=10.0, max_iter=300, extrapolation=omega)[1]
+            for omega in (0.0, 1.0, 3.0)}
+    for res in runs.values():
+        assert res.converged
+        assert res.design["top"]["a"] == pytest.approx(1.0, abs=1e-5)
+        assert res.design["c"]["u"] == pytest.approx(1.0, abs=1e-9)
+        assert res.objective == pytest.approx(4.01, abs=1e-5)
+    assert not any(row["extrapolated"] for row in runs[0.0].history)
+    assert sum(row["extrapolated"] for row in runs[1.0].history) >= 5
+    assert runs[1.0].iterations <= 0.6 * runs[0.0].iterations  # measured 25 vs 45
+    assert runs[3.0].iterations < runs[1.0].iterations          # measured 17
+    assert any(r.inner == -1 for r in runs[1.0].solve_log)  # the child re-evaluated
+    z_star, f_star = quadratic_optimum
+    _, res = run_atc(quadratic_hierarchy(), subsolver=GradientSubSolver(), extrapolation=1.0)
+    assert res.converged and res.objective == pytest.approx(f_star, rel=1e-4)

@@ -42,6 +42,21 @@ design that already meets its targets).
 All criteria must hold on ``patience`` consecutive outer iterations (``"auto"``: 1 for a
 deterministic sub-solver, 2 for the GA, whose next solves draw new seeds).
 
+With ``extrapolation`` ``omega > 0``, an outer iteration whose step of the targets that
+enter their element's analysis continues the previous one (cosine of at least
+:data:`EXTRAPOLATION_COSINE` between the two steps, every target scaled by its bounds; the
+local variables and coordination-only targets, which a GA scatters, are not compared) and
+lowered the whole-model objective is followed by an
+over-relaxation of the outer fixed-point iteration (the extrapolation of a monotone
+sequence, e.g. Kelley, "Iterative Methods for Linear and Nonlinear Equations", SIAM 1995,
+ch. 4): every element's design moves a further ``omega`` times the step, within its
+bounds, and the children's responses are re-evaluated there before the next iteration.
+Where the penalty lets the targets advance only by about the gap per iteration along a
+direction in which the objective keeps improving (a creep, docs/case_studies.md), the
+design then advances ``1 + omega`` times as far per iteration; where the steps turn or the
+objective rises it is not applied. The dual residual of the next iteration includes the
+extrapolated step, so a run cannot be declared converged while extrapolating.
+
 The tolerances default to ``"auto"``: the sub-solver's :attr:`SubSolver.default_tolerances`
 (tight for the gradient solver, above the noise floor for the GA).
 
@@ -74,6 +89,18 @@ from mdo_handling.atc.solvers import (
     coordination_target,
 )
 from mdo_handling.atc.subproblem import ElementSubproblem, SolveRecord
+
+EXTRAPOLATION_COSINE = 0.9
+"""Smallest cosine between two successive design steps (bound-scaled) for which the
+``extrapolation`` option over-relaxes the outer iteration."""
+
+
+def _cosine(a: np.ndarray, b: np.ndarray | None) -> float:
+    """Cosine of the angle between two steps (0 when either is missing or zero)."""
+    if b is None or a.size == 0:
+        return 0.0
+    na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
+    return float(a @ b) / (na * nb) if na > 0.0 and nb > 0.0 else 0.0
 
 
 @dataclass
@@ -207,6 +234,10 @@ class ATCDriver(Driver):
                     "(forward differences at the start; Michalek & Papalambros 2005 set the "
                     "weights from the objective's sensitivity); the element's coordination-"
                     "only targets get the geometric mean of those weights")
+        opt.declare("extrapolation", default=0.0, types=float, lower=0.0,
+                    desc="over-relaxation of the outer iteration: after an iteration whose "
+                    "design step continues the previous one and lowered the objective, "
+                    "every design moves a further extrapolation x that step (0: off)")
         opt.declare("seed", default=0, types=int, desc="base seed of the sub-problem RNGs")
         opt.declare("run_folder", default=None, types=(str, Path, type(None)),
                     desc="folder for history.csv and atc_solves.csv")
@@ -586,6 +617,8 @@ class ATCDriver(Driver):
             return max((float(np.max(np.abs(x))) for x in values.values()), default=0.0)
 
         c_prev = consistency(responses)
+        d_prev = {e: {n: x.copy() for n, x in d.items()} for e, d in design.items()}
+        step_prev = None
         streak = 0
         t_prev = {lk.name: design[lk.parent][lk.target].copy() for lk in h.links}
         for k in range(1, opt["max_iter"] + 1):
@@ -650,6 +683,7 @@ class ATCDriver(Driver):
                                      and (tol_obj is None or f_change <= tol_obj))))
             streak = streak + 1 if met else 0
             row["criteria_met"] = streak
+            row["extrapolated"] = False
             if streak >= self.patience:
                 res.converged, res.reason = True, "converged"
                 break
@@ -657,7 +691,13 @@ class ATCDriver(Driver):
             hold = self.tolerance("consistency") if opt["hold_consistent"] else 0.0
             w = {n: update_weights(w[n], c[n], c_prev[n], opt["beta"], opt["gamma"],
                                    opt["w_max"], hold) for n in c}
-            c_prev, t_prev, f_prev = c, t_now, objective
+            step = self._scaled_step(design, d_prev)
+            if (opt["extrapolation"] > 0.0 and k < opt["max_iter"] and objective < f_prev
+                    and _cosine(step, step_prev) >= EXTRAPOLATION_COSINE):
+                self._extrapolate(design, d_prev, responses, v, w, k)
+                row["extrapolated"] = True
+            d_prev = {e: {n: x.copy() for n, x in d.items()} for e, d in design.items()}
+            c_prev, t_prev, f_prev, step_prev = c, t_now, objective, step
         else:
             res.converged, res.reason = False, "iteration_limit"
 
@@ -670,6 +710,47 @@ class ATCDriver(Driver):
         self._log(f"ATC {res.reason} after {res.iterations} iterations, {res.solves} solves, "
                   f"{res.evaluations} evaluations")
         return not res.converged
+
+    def _scaled_step(self, design, d_prev) -> np.ndarray:
+        """The change of the targets that enter their element's analysis in the last
+        iteration, each over its bound range (all targets where none does). Local
+        variables and coordination-only targets (e.g. knuckle points two siblings share),
+        which a stochastic sub-solver scatters, are left out."""
+        h = self.hierarchy
+        analysed = [lk for lk in h.links if h[lk.parent].variable(lk.target).path is not None]
+        parts = []
+        for lk in analysed or h.links:
+            var = h[lk.parent].variable(lk.target)
+            span = np.maximum(var.array(var.upper) - var.array(var.lower), 1e-300)
+            parts.append(np.ravel((design[lk.parent][lk.target] - d_prev[lk.parent][lk.target])
+                                  / span))
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+    def _extrapolate(self, design, d_prev, responses, v, w, iteration: int) -> None:
+        """Move every design a further ``extrapolation`` x its last step (within bounds) and
+        re-evaluate the responses of every element with a parent there."""
+        omega = self.options["extrapolation"]
+        h = self.hierarchy
+        for el in h.elements:
+            for var in el.variables:
+                x = design[el.name][var.name]
+                moved = x + omega * (x - d_prev[el.name][var.name])
+                design[el.name][var.name] = np.clip(moved, var.array(var.lower),
+                                                    var.array(var.upper))
+        index = {el.name: i for i, el in enumerate(h.elements)}
+        for el in h.elements:
+            if not h.links_to_parent(el.name):
+                continue
+            solver = self.subsolver_of(el)
+            block, free = ("local", tuple(v.name for v in el.local_vars)) if isinstance(
+                solver, BlockSubSolver) else ("all", None)
+            sub = solver.local if isinstance(solver, BlockSubSolver) else solver
+            # inner -1 in the solve log: the evaluation at the extrapolated design
+            rec = self._solve_block(el, block, sub, free, self.element_seed(
+                index[el.name], iteration, 0), iteration, -1, design, responses, v, w,
+                run=False)
+            self.atc_result.solve_log.append(rec)
+        self._log(f"ATC iteration {iteration}: extrapolated by {omega:g} x the last step")
 
     def _write_run_folder(self) -> None:
         folder = self.options["run_folder"]

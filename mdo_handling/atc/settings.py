@@ -82,13 +82,18 @@ SECTION = s.section({
                             "sqrt(|df/dt| / (2 step)), so its first penalized step is about "
                             "'step' (absent: every weight starts at initial_weight).",
                             default=None, minimum=1e-12),
+    "extrapolation": s.number("Over-relaxation of the outer iteration: after an iteration "
+                              "whose design step continues the previous one (cosine >= 0.9, "
+                              "bound-scaled) and lowered the objective, every design moves a "
+                              "further 'extrapolation' x that step within its bounds (0: "
+                              "off; docs/atc.md).", default=0.0, minimum=0.0, maximum=10.0),
     "subsolver": SUBSOLVER_SECTION,
 }, "Analytical target cascading: coordination and sub-problem solver (docs/atc.md).")
 
 DRIVER_KEYS = ("scheme", "order", "max_iter", "inner_max_iter", "inner_tol",
                 "tol_consistency", "tol_change", "tol_multiplier", "tol_dual",
                 "tol_objective", "objective_floor", "initial_weight", "beta", "gamma",
-                "w_max", "weight_step", "hold_consistent")
+                "w_max", "weight_step", "hold_consistent", "extrapolation")
 """Options of an :class:`ATCDriver` that the ``atc`` section sets (every vehicle-design driver
 copies them all)."""
 
