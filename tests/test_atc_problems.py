@@ -25,9 +25,9 @@ from mdo_handling.atc import (
 from mdo_handling.atc.history import read_history_csv
 from mdo_handling.reporting.atc_figures import plot_atc_convergence
 from tests.atc_problems import (
-    creep_hierarchy,
     chain_all_in_one,
     chain_hierarchy,
+    creep_hierarchy,
     geometric_all_in_one,
     geometric_design,
     geometric_hierarchy,
@@ -362,6 +362,6 @@ def test_extrapolation_shortens_a_creep_to_the_same_optimum(quadratic_optimum):
     assert runs[1.0].iterations <= 0.6 * runs[0.0].iterations  # measured 25 vs 45
     assert runs[3.0].iterations < runs[1.0].iterations          # measured 17
     assert any(r.inner == -1 for r in runs[1.0].solve_log)  # the child re-evaluated
-    z_star, f_star = quadratic_optimum
+    _, f_star = quadratic_optimum
     _, res = run_atc(quadratic_hierarchy(), subsolver=GradientSubSolver(), extrapolation=1.0)
     assert res.converged and res.objective == pytest.approx(f_star, rel=1e-4)
