@@ -365,3 +365,11 @@ def test_extrapolation_shortens_a_creep_to_the_same_optimum(quadratic_optimum):
     _, f_star = quadratic_optimum
     _, res = run_atc(quadratic_hierarchy(), subsolver=GradientSubSolver(), extrapolation=1.0)
     assert res.converged and res.objective == pytest.approx(f_star, rel=1e-4)
+    # elements solved by blocks: the child is re-evaluated through its local block
+    from mdo_handling.atc.solvers import BlockSubSolver
+
+    blocks = BlockSubSolver(local=GradientSubSolver(), targets=GradientSubSolver())
+    _, by_blocks = run_atc(creep_hierarchy(), subsolver=blocks, initial_weight=10.0,
+                           max_iter=300, extrapolation=1.0)
+    assert by_blocks.converged and by_blocks.iterations == runs[1.0].iterations
+    assert by_blocks.objective == pytest.approx(4.01, abs=1e-5)

@@ -742,7 +742,7 @@ class ATCDriver(Driver):
             if not h.links_to_parent(el.name):
                 continue
             solver = self.subsolver_of(el)
-            block, free = ("local", tuple(v.name for v in el.local_vars)) if isinstance(
+            block, free = ("local", tuple(x.name for x in el.local_vars)) if isinstance(
                 solver, BlockSubSolver) else ("all", None)
             sub = solver.local if isinstance(solver, BlockSubSolver) else solver
             # inner -1 in the solve log: the evaluation at the extrapolated design
