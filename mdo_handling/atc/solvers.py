@@ -172,14 +172,13 @@ class GASubSolver(SubSolver):
 
     def population_comm(self) -> object | None:
         """The MPI ranks sharing each generation: the communicator of the study unit being
-        computed when it has several ranks and the solver is vectorized, else None
-        (:func:`mdo_handling.parallel.execution.population_comm`)."""
+        computed when the solver is vectorized, else None
+        (:func:`mdo_handling.parallel.execution.population_comm`; one rank: no split)."""
         if not self.vectorized:
             return None
         from mdo_handling.parallel.execution import population_comm
 
-        comm = population_comm()
-        return comm if comm is not None and comm.size > 1 else None
+        return population_comm()
 
     @property
     def vec_size(self) -> int:
@@ -202,9 +201,8 @@ class GASubSolver(SubSolver):
         generations split over the unit's MPI ranks, :meth:`population_comm`)."""
         from mdo_handling.ga import GADriver
 
-        comm = self.population_comm()
-        split = {} if comm is None else {"rows_per_run": self.vec_size,
-                                         "population_comm": comm}
+        split = {"rows_per_run": self.vec_size,
+                 "population_comm": self.population_comm()} if self.vectorized else {}
         return GADriver(pop_size=self.pop_size, max_gen=self.max_gen,
                         vectorized=self.vectorized, **split, **self.ga_options)
 

@@ -8,6 +8,7 @@ study kinds read :func:`current` when they distribute their units
 from __future__ import annotations
 
 import contextlib
+import os
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -111,8 +112,6 @@ def default_workers() -> int:
     StudyError
         If ``MDO_HANDLING_WORKERS`` is set to anything but an integer of at least 1.
     """
-    import os
-
     from mdo_handling.parallel.mpi import launched_ranks
 
     if launched_ranks() > 1:

@@ -76,7 +76,6 @@ def all_in_one_problem(setup: VehicleDesignSetup, pop_size: int, seed: int, max_
     from mdo_handling.parallel.execution import population_comm, population_share
 
     comm = population_comm()  # the unit's MPI ranks share each generation's rows
-    comm = comm if comm is not None and comm.size > 1 else None
     n = population_share(pop_size, comm)
     model = om.Group()
     ivc = om.IndepVarComp()
@@ -128,10 +127,10 @@ def all_in_one_problem(setup: VehicleDesignSetup, pop_size: int, seed: int, max_
                 model.add_constraint(f"{kind}_{axle}.responses.{i}", lower=float(lo),
                                      upper=float(hi))
     model.add_objective("total.f")
-    split = {} if comm is None else {"rows_per_run": n, "population_comm": comm}
     driver = GADriver(pop_size=pop_size, max_gen=max_gen, vectorized=True, seed=seed,
                       stall_generations=stall_generations, ftol=ftol, polish_method=polish,
-                      polish_maxiter=polish_maxiter, disp=False, **split)
+                      polish_maxiter=polish_maxiter, disp=False, rows_per_run=n,
+                      population_comm=comm)
     start = {f"design.{name}": np.array([[float(np.clip(setup.reference_values[name],
                                                         *setup.bounds[name]))]])
              for name in setup.local}
