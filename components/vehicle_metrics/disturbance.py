@@ -129,9 +129,15 @@ def single_bump_profile(p: Mapping[str, np.ndarray], t: np.ndarray) -> dict[str,
     height = np.real(p["bump_height"])[:, None]
     out = {}
     for axle, delay in (("front", 0.0 * V), ("rear", np.real(p["wheelbase"])[:, None] / V)):
-        x = V * (t[None, :] - delay)
-        out[axle] = np.where((x >= 0.0) & (x <= length), height * np.sin(np.pi * x / length),
-                             0.0)
+        # the samples some wheel of the population is on the strip (t ascending), with two
+        # samples' margin for rounding; the others are zero
+        on = slice(max(0, int(np.searchsorted(t, float(np.min(delay)))) - 2),
+                   int(np.searchsorted(t, float(np.max(delay + length / V)))) + 2)
+        x = V * (t[None, on] - delay)
+        road = np.zeros((V.shape[0], t.size))
+        road[:, on] = np.where((x >= 0.0) & (x <= length),
+                               height * np.sin(np.pi * x / length), 0.0)
+        out[axle] = road
     return out
 
 

@@ -220,9 +220,18 @@ def _blocks(decay: np.ndarray, g0: np.ndarray, g1: np.ndarray, weights: np.ndarr
     shrink = 1.0 / grow
     q = np.zeros((n, 1, modes), dtype=complex)
     f = np.empty((n, length, modes), dtype=complex)  # (design, sample, mode)
+    # a block whose input is zero throughout (a road before and after its bump) is the
+    # free response q[s + j] = d^j q[s]: the forcing, its sum and their product are zero
+    # exactly, so skipping them gives the same bits (finite gains only)
+    sampled = np.any(ua != 0.0, axis=(0, 2)) | ~bool(np.isfinite(gains).all())
     for s in range(0, K - 1, length):
         m = min(length, K - 1 - s)
         fb = f[:, :m]
+        if not sampled[s:s + m + 1].any():
+            np.multiply(q, grow[:, :m], out=fb)
+            np.matmul(fb.view(float), weights, out=y[:, s + 1:s + 1 + m])
+            q = fb[:, m - 1:m].copy()
+            continue
         np.matmul(pairs[:, s:s + m], gains, out=fb.view(float))
         fb *= shrink[:, :m]
         np.cumsum(fb, axis=1, out=fb)
