@@ -344,3 +344,30 @@ def creep_hierarchy() -> Hierarchy:
                     local_vars=[Variable("u", -1.0, 1.0, 0.0, path="u")],
                     responses=[Response("r", "r")])
     return Hierarchy([top, child], [Link("top", "a", "c", "r")])
+
+
+# -- a target that drifts along a direction its child follows ------------------------------
+
+
+def drift_child(n: int) -> om.Group:
+    """fc = 0.1 u^2, r = u with -5 <= u <= 5: the child follows any target in reach."""
+    g = om.Group()
+    g.add_subsystem("f", om.ExecComp(["fc = 0.1 * u**2", "r = u"], fc={"shape": (n,)},
+                                     u={"shape": (n,)}, r={"shape": (n,)},
+                                     has_diag_partials=True), promotes=["*"])
+    return g
+
+
+def drift_hierarchy() -> Hierarchy:
+    """The drift problem: f0 = (a - 3)^2 at the top (:func:`creep_top`), fc = 0.1 u^2 and
+    r = u in the child (no bound active). All-in-one optimum u = a = 3 / 1.1,
+    f* = 0.9 / 1.1 = 0.8181... With a weight w large against the objectives' curvature the
+    child follows the target at once and the target steps ``-(f0'(a) + v) / (2 w^2)``: it
+    drifts toward the optimum by about 2 / (2 w^2) of the distance per iteration while every
+    gap stays small."""
+    top = Element(name="top", level=1, factory=creep_top, objective="f0",
+                  targets=[Variable("a", -5.0, 5.0, 0.0, path="a")])
+    child = Element(name="c", level=2, parent="top", factory=drift_child, objective="fc",
+                    local_vars=[Variable("u", -5.0, 5.0, 0.0, path="u")],
+                    responses=[Response("r", "r")])
+    return Hierarchy([top, child], [Link("top", "a", "c", "r")])

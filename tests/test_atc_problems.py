@@ -28,6 +28,7 @@ from tests.atc_problems import (
     chain_all_in_one,
     chain_hierarchy,
     creep_hierarchy,
+    drift_hierarchy,
     geometric_all_in_one,
     geometric_design,
     geometric_hierarchy,
@@ -373,3 +374,27 @@ def test_extrapolation_shortens_a_creep_to_the_same_optimum(quadratic_optimum):
                            max_iter=300, extrapolation=1.0)
     assert by_blocks.converged and by_blocks.iterations == runs[1.0].iterations
     assert by_blocks.objective == pytest.approx(4.01, abs=1e-5)
+
+
+def test_weight_balance_lets_a_drifting_target_reach_the_optimum():
+    """A large constant weight makes a target drift toward the optimum by about 1 % of the
+    distance per iteration while every gap stays small (``drift_hierarchy``): 400
+    iterations do not converge. Residual balancing (``weight_balance``) lowers the weight
+    of the consistent entry that outruns its gap, and the run converges to the all-in-one
+    optimum u = a = 3 / 1.1, f* = 0.9 / 1.1."""
+    common = {"subsolver": GradientSubSolver(), "initial_weight": 10.0, "max_iter": 400}
+    _, plain = run_atc(drift_hierarchy(), **common)
+    _, balanced = run_atc(drift_hierarchy(), weight_balance=3.0, **common)
+    assert not plain.converged and plain.reason == "iteration_limit"
+    assert balanced.converged and balanced.iterations <= 100  # measured 64
+    assert balanced.design["c"]["u"][0] == pytest.approx(3.0 / 1.1, abs=1e-3)
+    assert balanced.design["top"]["a"][0] == pytest.approx(3.0 / 1.1, abs=1e-3)
+    assert balanced.objective == pytest.approx(0.9 / 1.1, rel=1e-4)
+    weights = [float(row["w:c__r"][0]) for row in balanced.history]
+    assert weights[0] == 10.0 and min(weights) < 10.0  # measured: down to 0.625
+    assert np.all(np.diff(weights) <= 0.0)  # beta = 1: only lowered
+    # the rule leaves alone an entry whose gap is outside the tolerance
+    from mdo_handling.atc.penalty import balance_weights
+    w = balance_weights(np.array([4.0, 4.0, 4.0, 1e-4]), np.array([1e-5, 1e-2, 1e-5, 0.0]),
+                        np.array([1e-3, 1.0, 1e-5, 1.0]), 3.0, 2.0, 1e-4, 1e-3)
+    np.testing.assert_array_equal(w, [2.0, 4.0, 4.0, 1e-4])

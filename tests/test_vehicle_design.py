@@ -136,7 +136,8 @@ def test_every_atc_setting_reaches_the_vehicle_driver():
     from mdo_handling.atc.settings import DRIVER_KEYS, driver_from_settings
 
     atc = {"max_iter": 7, "beta": 1.7, "gamma": 0.4, "weight_step": 0.2,
-           "hold_consistent": True, "tol_dual": 0.5, "tol_objective": 3e-3}
+           "hold_consistent": True, "tol_dual": 0.5, "tol_objective": 3e-3,
+           "weight_balance": 3.0, "balance_factor": 1.5, "w_min": 0.01}
     sec = expand_section({"vehicle": str(VEHICLE), "atc": atc})
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=".*with units of 'unitless'")
@@ -146,6 +147,8 @@ def test_every_atc_setting_reaches_the_vehicle_driver():
         assert prob.driver.options[key] == expected.options[key], key
     assert prob.driver.options["hold_consistent"] is True
     assert prob.driver.options["beta"] == 1.7 and prob.driver.options["max_iter"] == 7
+    assert prob.driver.options["weight_balance"] == 3.0
+    assert prob.driver.options["balance_factor"] == 1.5 and prob.driver.options["w_min"] == 0.01
 
 
 def test_hierarchy_has_one_vehicle_and_two_elements_per_axle(both_axles):

@@ -81,7 +81,7 @@ from mdo_handling import strict_json
 from mdo_handling.atc.hierarchy import Element, Hierarchy
 from mdo_handling.atc.history import physical_history, write_csv_atomic
 from mdo_handling.atc.model import ATCModel, element_path
-from mdo_handling.atc.penalty import update_multipliers, update_weights
+from mdo_handling.atc.penalty import balance_weights, update_multipliers, update_weights
 from mdo_handling.atc.solvers import (
     BlockSubSolver,
     GASubSolver,
@@ -227,6 +227,15 @@ class ATCDriver(Driver):
         opt.declare("hold_consistent", default=False, types=bool,
                     desc="weights of entries already within tol_consistency stop growing "
                     "(penalty.update_weights' hold_below; False: the classic rule)")
+        opt.declare("weight_balance", default=0.0, types=float, lower=0.0,
+                    desc="residual balancing (penalty.balance_weights): the weight of an "
+                    "entry within tol_consistency whose target moved more than "
+                    "weight_balance x its gap in the last iteration is divided by "
+                    "balance_factor (0: off)")
+        opt.declare("balance_factor", default=2.0, types=float, lower=1.0,
+                    desc="division factor of weight_balance")
+        opt.declare("w_min", default=1e-3, types=float, lower=0.0,
+                    desc="floor of the weights that weight_balance lowers")
         opt.declare("weight_step", default=None, types=(float, type(None)), lower=1e-12,
                     desc="None: every initial weight is initial_weight. A number d: the "
                     "initial weights of a target that enters its element's objective are "
@@ -691,6 +700,15 @@ class ATCDriver(Driver):
             hold = self.tolerance("consistency") if opt["hold_consistent"] else 0.0
             w = {n: update_weights(w[n], c[n], c_prev[n], opt["beta"], opt["gamma"],
                                    opt["w_max"], hold) for n in c}
+            if opt["weight_balance"] > 0.0:
+                # analysis targets only: a coordination-only target (knuckle points two
+                # siblings share) moves with its children, and lowering its weight would
+                # loosen the tie between them
+                w.update({lk.name: balance_weights(
+                    w[lk.name], c[lk.name], t_now[lk.name] - t_prev[lk.name],
+                    opt["weight_balance"], opt["balance_factor"],
+                    self.tolerance("consistency"), opt["w_min"])
+                    for lk in h.links if h[lk.parent].variable(lk.target).path is not None})
             step = self._scaled_step(design, d_prev)
             if (opt["extrapolation"] > 0.0 and k < opt["max_iter"] and objective < f_prev
                     and _cosine(step, step_prev) >= EXTRAPOLATION_COSINE):

@@ -63,6 +63,43 @@ def update_weights(w: np.ndarray, c: np.ndarray, c_previous: np.ndarray, beta: f
     return np.minimum(np.where(grow, beta * w, w), w_max)
 
 
+def balance_weights(w: np.ndarray, c: np.ndarray, step: np.ndarray, ratio: float,
+                    factor: float, consistent: float, w_min: float) -> np.ndarray:
+    """Return the weights divided by ``factor`` where a consistent target outruns its gap.
+
+    Residual balancing of ADMM (Boyd et al. 2011, "Distributed optimization and statistical
+    learning via ADMM", sec. 3.4.1; He, Yang & Wang 2000, JOTA 106), per entry and in the
+    target's own units: an entry whose gap is within ``consistent`` and whose target moved
+    more than ``ratio`` times that gap in the last outer iteration (``|t_k - t_(k-1)| >
+    ratio |c|``) is limited by its step, not by its consistency. The parent's step of such a
+    target is ``-(grad_t f + v) / (2 w**2)`` (the stationarity of Eq. 3's penalty), so
+    dividing ``w`` by ``factor`` lets it move ``factor**2`` farther along a direction its
+    child follows, where with a constant weight it creeps by about the gap per iteration
+    (measured on the maximum-performance Comfort concept: the scrub-radius target moved
+    0.17 mm per iteration for 35 iterations at a gap of 0.024 mm). Entries outside
+    ``consistent`` are left to :func:`update_weights`, so a gap that opens gains weight again.
+
+    Parameters
+    ----------
+    w : numpy.ndarray
+        Current weights (positive).
+    c : numpy.ndarray
+        Consistency ``t - r`` of this outer iteration.
+    step : numpy.ndarray
+        The target's change ``t_k - t_(k-1)`` over this outer iteration.
+    ratio : float
+        Step-to-gap ratio above which the weight is lowered (``> 0``).
+    factor : float
+        Division factor, ``> 1``.
+    consistent : float
+        Only entries with ``|c| <= consistent`` are lowered.
+    w_min : float
+        Floor of a lowered weight (a weight already below it is left as it is).
+    """
+    shrink = (np.abs(c) <= consistent) & (np.abs(step) > ratio * np.abs(c))
+    return np.where(shrink, np.maximum(w / factor, np.minimum(w, w_min)), w)
+
+
 class ALPenaltyComp(om.ExplicitComponent):
     """Consistency, augmented-Lagrangian penalty and penalized objective of a population.
 

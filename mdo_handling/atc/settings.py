@@ -87,13 +87,24 @@ SECTION = s.section({
                               "bound-scaled) and lowered the objective, every design moves a "
                               "further 'extrapolation' x that step within its bounds (0: "
                               "off; docs/atc.md).", default=0.0, minimum=0.0, maximum=10.0),
+    "weight_balance": s.number("Residual balancing: the weight of an entry within "
+                               "tol_consistency whose target moved more than this many times "
+                               "its gap in the last iteration is divided by balance_factor, so "
+                               "that a target creeping along a direction its child follows "
+                               "takes longer steps (0: off; docs/atc.md).", default=0.0,
+                               minimum=0.0),
+    "balance_factor": s.number("Division factor of weight_balance.", default=2.0,
+                               minimum=1.0),
+    "w_min": s.number("Floor of the weights that weight_balance lowers.", default=1e-3,
+                      minimum=0.0),
     "subsolver": SUBSOLVER_SECTION,
 }, "Analytical target cascading: coordination and sub-problem solver (docs/atc.md).")
 
 DRIVER_KEYS = ("scheme", "order", "max_iter", "inner_max_iter", "inner_tol",
                 "tol_consistency", "tol_change", "tol_multiplier", "tol_dual",
                 "tol_objective", "objective_floor", "initial_weight", "beta", "gamma",
-                "w_max", "weight_step", "hold_consistent", "extrapolation")
+                "w_max", "weight_step", "hold_consistent", "extrapolation",
+                "weight_balance", "balance_factor", "w_min")
 """Options of an :class:`ATCDriver` that the ``atc`` section sets (every vehicle-design driver
 copies them all)."""
 
