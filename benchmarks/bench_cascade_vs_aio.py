@@ -6,7 +6,7 @@ benchmark match) this runs
 * the study's cascade (``design.method: atc``, the study's settings, the concept's seed);
 * the all-in-one GA + polish over the same variables (free level-1 variables, knuckle points,
   bushings; coefficients in the study's bounds) with the cascade's number of model
-  evaluations, for two seeds;
+  evaluations, for two seeds (restarting when it stalls, until the budget is spent);
 * level 1 alone with the coefficients frozen at the reference (no axle redesigned), at the
   same budget;
 
@@ -21,6 +21,8 @@ Usage::
     python benchmarks/bench_cascade_vs_aio.py --concepts BMW Lexus
     python benchmarks/bench_cascade_vs_aio.py --study max_performance
     python benchmarks/bench_cascade_vs_aio.py --study benchmark_match --json out.json
+    python benchmarks/bench_cascade_vs_aio.py --study max_performance \
+        --aio-only Sporty=63864 Comfort=67416        # the all-in-one seeds alone
 """
 
 from __future__ import annotations
@@ -56,11 +58,17 @@ def main() -> None:
                     help="run the cascade alone (no all-in-one, no level 1 alone)")
     ap.add_argument("--no-level1-only", action="store_true",
                     help="skip the level-1-only run (frozen coefficients)")
+    ap.add_argument("--aio-only", nargs="+", default=None, metavar="CONCEPT=EVALUATIONS",
+                    help="run the all-in-one seeds alone with these budgets (e.g. the "
+                         "evaluations of an earlier cascade run), no cascade")
     args = ap.parse_args()
     study = load_study(ROOT / "studies" / f"{args.study}.yaml")
     objectives = concept_objectives(study)
     seeds = concept_seed_map(study, list(objectives))
     names = args.concepts or list(objectives)
+    if args.aio_only:
+        _aio_only(study, objectives, args)
+        return
     rows = []
     print("concept       evals  cascade   aio_a    aio_b    L1-only  ratio  within conv "
           "gap%   it  hp_mm(c/a)   bush%(c/a)   coef%(c/a)")
@@ -95,6 +103,30 @@ def main() -> None:
               f"{mc['hardpoint_mm']:.1f}/{ma['hardpoint_mm']:.1f}  "
               f"{mc['bushing_pct']:.0f}/{ma['bushing_pct']:.0f}  "
               f"{mc['coefficient_pct']:.0f}/{ma['coefficient_pct']:.0f}", flush=True)
+    if args.json:
+        Path(args.json).write_text(json.dumps(rows, indent=1))
+
+
+def _aio_only(study, objectives, args) -> None:
+    """The all-in-one seeds alone at given budgets: one row per concept and seed."""
+    from mdo_handling.vehicle.all_in_one import component_moves, run_all_in_one
+
+    rows = []
+    print("concept       seed  budget  used    objective  runs  moves (hp mm / bush % / coef %)")
+    for item in args.aio_only:
+        name, _, budget = item.rpartition("=")
+        for seed in args.aio_seeds:
+            r = run_all_in_one(study.data["design"], objectives[name], seed=seed,
+                               progress=lambda _m: None, evaluations=int(budget))
+            m = component_moves(r)
+            row = {"concept": name, "seed": seed, "budget": int(budget),
+                   "evaluations_used": r["model_evaluations"],
+                   "objective": r["final"]["objective"], "runs": r["ga"]["runs"], "moves": m}
+            rows.append(row)
+            print(f"{name:12s} {seed:5d} {int(budget):7d} {r['model_evaluations']:7d}  "
+                  f"{r['final']['objective']:.5g}  {len(r['ga']['runs']):4d}  "
+                  f"{m['hardpoint_mm']:.1f} / {m['bushing_pct']:.0f} / "
+                  f"{m['coefficient_pct']:.0f}", flush=True)
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=1))
 

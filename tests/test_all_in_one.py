@@ -77,3 +77,29 @@ def test_run_design_adds_the_all_in_one_yardstick_at_the_cascades_budget():
     assert aio["final"]["objective"] <= res["reference"]["component_design"]["objective"]
     assert set(aio["moves"]) == set(res["moves"]) >= {"hardpoint_mm", "bushing_pct"}
     assert np.isfinite(aio["final"]["objective"])
+
+
+@pytest.mark.slow
+def test_a_stalled_all_in_one_search_restarts_until_its_budget_is_spent():
+    """With an evaluation budget, a GA that stalls restarts (new seed, the best design so far
+    in a new population) until the budget is spent; the best design is never lost, and the
+    same seed gives the same run."""
+    aio = {"pop_size": 8, "stall_generations": 2, "function_tolerance": 10.0,
+           "polish": "none", "evaluations": 8 * 12}
+    section = {**SMALL, "method": "all_in_one", "all_in_one": aio}
+    res = run_vehicle_design(section, BMW, seed=4, progress=lambda _m: None)
+    runs = res["ga"]["runs"]
+    # a tolerance of 10 stalls every search after its stall generations (3 generations,
+    # the initial one included, measured), so the 12-generation budget makes 4 runs
+    assert len(runs) >= 3 and all(r["stop_reason"] == "stall" for r in runs)
+    assert len({r["seed"] for r in runs}) == len(runs) and runs[0]["seed"] == 4
+    assert res["model_evaluations"] == sum(r["model_evaluations"] for r in runs)
+    assert 12 * 8 - 3 * 8 < res["model_evaluations"] <= 12 * 8
+    bests = [r["best"] for r in runs]
+    assert np.all(np.diff(bests) <= 1e-12)  # each restart holds the best design so far
+    assert res["final"]["objective"] == pytest.approx(min(bests), rel=1e-9)
+    off = run_vehicle_design({**section, "all_in_one": {**aio, "restarts": False}}, BMW,
+                             seed=4, progress=lambda _m: None)
+    assert len(off["ga"]["runs"]) == 1 and off["ga"]["runs"][0] == runs[0]
+    again = run_vehicle_design(section, BMW, seed=4, progress=lambda _m: None)
+    assert again["ga"]["runs"] == runs

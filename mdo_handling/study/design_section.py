@@ -101,6 +101,11 @@ ALL_IN_ONE_SECTION = s.section({
                                 default=40, minimum=1),
     "evaluations": s.integer("Evaluation budget (0: none); four fifths to the GA, the rest "
                              "to the polish.", default=0, minimum=0),
+    "restarts": s.boolean("With an evaluation budget: when the GA stalls with more than "
+                          "stall_generations generations of the budget left, restart it "
+                          "(new seed, new Latin-hypercube population with the best design so "
+                          "far as a member) until the budget is spent, so that an equal-budget "
+                          "comparison spends equal budgets.", default=True),
     "compare": s.boolean("With method 'atc': also run the all-in-one optimization with the "
                          "cascade's number of model evaluations and report both side by "
                          "side (the cascade's yardstick; doubles the cost).", default=False),

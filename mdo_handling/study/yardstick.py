@@ -6,7 +6,8 @@ match), :func:`cascade_against_all_in_one` runs
 * the study's cascade (``design.method: atc``, the study's settings, the concept's seed);
 * the all-in-one GA + polish over the same variables (free level-1 variables, knuckle points,
   bushings; coefficients in the study's bounds) with the cascade's number of model
-  evaluations, for two seeds;
+  evaluations, for two seeds (a GA that stalls restarts until that budget is spent, so
+  both methods spend the same; ``all_in_one.restarts``);
 * optionally level 1 alone with the coefficients frozen at the reference (no axle
   redesigned), at the same budget;
 

@@ -50,7 +50,8 @@ from mdo_handling.vehicle.elements import (
 
 def all_in_one_problem(setup: VehicleDesignSetup, pop_size: int, seed: int, max_gen: int,
                        polish: str | None, polish_maxiter: int, stall_generations: int,
-                       ftol: float, folder: Any = None) -> om.Problem:
+                       ftol: float, folder: Any = None,
+                       start: Mapping[str, np.ndarray] | None = None) -> om.Problem:
     """Return the set-up all-in-one Problem of ``setup`` with its GA driver.
 
     Parameters
@@ -67,6 +68,9 @@ def all_in_one_problem(setup: VehicleDesignSetup, pop_size: int, seed: int, max_
         Polish iterations.
     folder : RunFolder, optional
         Gets the recorder database ``cases.sql``.
+    start : mapping, optional
+        The initial population's first member, ``{design variable: (1, k)}`` in model
+        units (default: the reference design, the knuckle points and bushings unchanged).
 
     Under ``mpirun``, when the study unit has several ranks, each generation's rows are
     split over them (the model holds ``ceil(pop_size / ranks)`` rows); the result is the
@@ -131,15 +135,16 @@ def all_in_one_problem(setup: VehicleDesignSetup, pop_size: int, seed: int, max_
                       stall_generations=stall_generations, ftol=ftol, polish_method=polish,
                       polish_maxiter=polish_maxiter, disp=False, rows_per_run=n,
                       population_comm=comm)
-    start = {f"design.{name}": np.array([[float(np.clip(setup.reference_values[name],
-                                                        *setup.bounds[name]))]])
-             for name in setup.local}
-    for axle in setup.axles:
-        d = len(setup.suspensions[axle].design_points())
-        start[f"design.u_{axle}"] = np.zeros((1, d * 3))
-        start[f"design.bushings_{axle}"] = np.ones(
-            (1, len(setup.axle_specs[axle]["compliance"].free_links)))
-    driver.options["initial_population"] = start
+    if start is None:
+        start = {f"design.{name}": np.array([[float(np.clip(setup.reference_values[name],
+                                                            *setup.bounds[name]))]])
+                 for name in setup.local}
+        for axle in setup.axles:
+            d = len(setup.suspensions[axle].design_points())
+            start[f"design.u_{axle}"] = np.zeros((1, d * 3))
+            start[f"design.bushings_{axle}"] = np.ones(
+                (1, len(setup.axle_specs[axle]["compliance"].free_links)))
+    driver.options["initial_population"] = dict(start)
     return recorded_problem(model, driver, folder)
 
 
@@ -175,7 +180,13 @@ def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any
         GA seed.
     evaluations : int, optional
         Evaluation budget (overrides ``all_in_one.evaluations``); split by
-        :func:`budget_settings`.
+        :func:`budget_settings`. With a budget and ``all_in_one.restarts``, a GA that stops
+        on its stall rule with more than ``stall_generations`` generations of the budget
+        left restarts with the seed ``SeedSequence([seed, k]).generate_state(1)[0]`` (run
+        ``k``) from a new Latin-hypercube population whose first member is the best design
+        so far, until the budget is spent (restarting on stagnation, as the restart
+        strategies of evolutionary algorithms do, e.g. Auger & Hansen 2005, IPOP-CMA-ES,
+        without the growing population). Only the first run records to ``cases.sql``.
 
     Returns
     -------
@@ -185,7 +196,8 @@ def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any
         ``model_evaluations`` (population rows computed, as the ATC counts them),
         ``designs_evaluated`` (rows asked for), ``reference``, ``level1`` (= ``final``),
         ``level2`` with the hardpoints, bushings and their coefficients, ``final``,
-        ``units``), plus ``ga`` (generations, stop reason, polish).
+        ``units``), plus ``ga`` (generations, stop reason, polish, and ``runs``: seed,
+        generations, stop reason, best objective and evaluations of every run).
     """
     t0 = time.perf_counter()
     section = (dict(study_section) if _is_expanded(study_section)
@@ -206,14 +218,38 @@ def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any
              f"level-1 variables, knuckle points and bushings of "
              f"{', '.join(setup.axles) or 'no axle'}), population {pop}, {max_gen} "
              f"generations, polish {polish or 'none'} ({polish_maxiter} iterations)")
-    prob = all_in_one_problem(setup, pop, seed, max_gen, polish, polish_maxiter,
-                              int(aio["stall_generations"]), float(aio["function_tolerance"]),
-                              folder=folder)
-    with _quiet_unitless():
-        prob.run_driver()
-    ga = prob.driver.ga_result
+    stall = int(aio["stall_generations"])
+    segments: list[dict[str, Any]] = []
+    ga, start, used, run_seed = None, None, 0, int(seed)
+    while True:
+        prob = all_in_one_problem(setup, pop, run_seed, max_gen, polish, polish_maxiter, stall,
+                                  float(aio["function_tolerance"]),
+                                  folder=folder if not segments else None, start=start)
+        with _quiet_unitless():
+            prob.run_driver()
+        run = prob.driver.ga_result
+        prob.cleanup()
+        used += int(run.n_model_runs) * pop
+        segments.append({"seed": run_seed, "generations": int(run.n_generations),
+                         "stop_reason": run.stop_reason, "best": float(run.best_f[0]),
+                         "model_evaluations": int(run.n_model_runs) * pop,
+                         "designs_evaluated": int(run.n_evaluations)})
+        if ga is None or (run.feasible, -run.best_f[0]) >= (ga.feasible, -ga.best_f[0]):
+            ga = run
+        left = int(budget) - used if budget else 0
+        if not (aio["restarts"] and budget and run.stop_reason == "stall"):
+            break
+        max_gen, polish_maxiter = budget_settings(left, pop, polish)
+        if max_gen <= stall:  # too little left for a search that can stall again
+            break
+        # restart: a new seed and a new Latin-hypercube population with the best design
+        # so far as its first member
+        run_seed = int(np.random.SeedSequence([int(seed), len(segments)]).generate_state(1)[0])
+        start = {k: np.asarray(v)[:1] for k, v in ga.best_design.items()}
+        progress(f"all-in-one vehicle design: stalled after {run.n_generations} generations "
+                 f"(best {run.best_f[0]:.6g}); restart {len(segments)} with seed {run_seed}, "
+                 f"{max_gen} generations left")
     best = {k: np.asarray(v)[0] for k, v in ga.best_design.items()}
-    prob.cleanup()
     local = {n: float(np.ravel(best[f"design.{n}"])[0]) for n in setup.local}
     axles = {a: (np.reshape(best[f"design.u_{a}"], (-1, 3)),
                  np.ravel(best[f"design.bushings_{a}"])) for a in setup.axles}
@@ -221,16 +257,17 @@ def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any
     polished = ga.polish or {}
     comps = setup.penalty_comps()
     return {
-        "method": "all_in_one", "converged": bool(ga.feasible), "stop_reason": ga.stop_reason,
-        "iterations": int(ga.n_generations),
-        "model_evaluations": int(ga.n_model_runs) * pop,
-        "designs_evaluated": int(ga.n_evaluations),
-        "subproblem_solves": 1,
+        "method": "all_in_one", "converged": bool(ga.feasible),
+        "stop_reason": segments[-1]["stop_reason"],
+        "iterations": sum(g["generations"] for g in segments),
+        "model_evaluations": used,
+        "designs_evaluated": sum(g["designs_evaluated"] for g in segments),
+        "subproblem_solves": len(segments),
         "infeasible_evaluations": int(sum(c.infeasible_total for c in comps)),
         "wall_time_s": time.perf_counter() - t0, "seeds": {"base": int(seed)},
-        "ga": {"pop_size": pop, "generations": int(ga.n_generations),
-               "stop_reason": ga.stop_reason, "polish": polished or None,
-               "feasible": bool(ga.feasible)},
+        "ga": {"pop_size": pop, "generations": sum(g["generations"] for g in segments),
+               "stop_reason": segments[-1]["stop_reason"], "polish": polished or None,
+               "feasible": bool(ga.feasible), "runs": segments},
         **blocks,
         "level1": {k: blocks["final"][k] for k in ("variables", "objective", "metrics",
                                                     "attributes")},
