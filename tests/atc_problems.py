@@ -327,23 +327,33 @@ def creep_top(n: int) -> om.Group:
     return g
 
 
-def creep_child(n: int) -> om.Group:
-    """fc = 0.01 u^2, r = u with -1 <= u <= 1: the child reaches at most 1."""
+def _tracking_child(n: int, cost: float) -> om.Group:
+    """fc = cost u^2 and the response r = u (the bounds of u are the element's)."""
     g = om.Group()
-    g.add_subsystem("f", om.ExecComp(["fc = 0.01 * u**2", "r = u"], fc={"shape": (n,)},
+    g.add_subsystem("f", om.ExecComp([f"fc = {cost!r} * u**2", "r = u"], fc={"shape": (n,)},
                                      u={"shape": (n,)}, r={"shape": (n,)},
                                      has_diag_partials=True), promotes=["*"])
     return g
 
 
-def creep_hierarchy() -> Hierarchy:
-    """The creep problem (module notes): optimum a = u = 1, f* = (1 - 3)^2 + 0.01 = 4.01."""
+def creep_child(n: int) -> om.Group:
+    """fc = 0.01 u^2, r = u with -1 <= u <= 1: the child reaches at most 1."""
+    return _tracking_child(n, 0.01)
+
+
+def _top_and_child(child_factory, reach: float) -> Hierarchy:
+    """The top of :func:`creep_top` over one child whose ``u`` lies in ``[-reach, reach]``."""
     top = Element(name="top", level=1, factory=creep_top, objective="f0",
                   targets=[Variable("a", -5.0, 5.0, 0.0, path="a")])
-    child = Element(name="c", level=2, parent="top", factory=creep_child, objective="fc",
-                    local_vars=[Variable("u", -1.0, 1.0, 0.0, path="u")],
+    child = Element(name="c", level=2, parent="top", factory=child_factory, objective="fc",
+                    local_vars=[Variable("u", -reach, reach, 0.0, path="u")],
                     responses=[Response("r", "r")])
     return Hierarchy([top, child], [Link("top", "a", "c", "r")])
+
+
+def creep_hierarchy() -> Hierarchy:
+    """The creep problem (module notes): optimum a = u = 1, f* = (1 - 3)^2 + 0.01 = 4.01."""
+    return _top_and_child(creep_child, 1.0)
 
 
 # -- a target that drifts along a direction its child follows ------------------------------
@@ -351,11 +361,7 @@ def creep_hierarchy() -> Hierarchy:
 
 def drift_child(n: int) -> om.Group:
     """fc = 0.1 u^2, r = u with -5 <= u <= 5: the child follows any target in reach."""
-    g = om.Group()
-    g.add_subsystem("f", om.ExecComp(["fc = 0.1 * u**2", "r = u"], fc={"shape": (n,)},
-                                     u={"shape": (n,)}, r={"shape": (n,)},
-                                     has_diag_partials=True), promotes=["*"])
-    return g
+    return _tracking_child(n, 0.1)
 
 
 def drift_hierarchy() -> Hierarchy:
@@ -365,9 +371,4 @@ def drift_hierarchy() -> Hierarchy:
     child follows the target at once and the target steps ``-(f0'(a) + v) / (2 w^2)``: it
     drifts toward the optimum by about 2 / (2 w^2) of the distance per iteration while every
     gap stays small."""
-    top = Element(name="top", level=1, factory=creep_top, objective="f0",
-                  targets=[Variable("a", -5.0, 5.0, 0.0, path="a")])
-    child = Element(name="c", level=2, parent="top", factory=drift_child, objective="fc",
-                    local_vars=[Variable("u", -5.0, 5.0, 0.0, path="u")],
-                    responses=[Response("r", "r")])
-    return Hierarchy([top, child], [Link("top", "a", "c", "r")])
+    return _top_and_child(drift_child, 5.0)
