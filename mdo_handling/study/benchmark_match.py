@@ -356,9 +356,13 @@ def report(folder, results: dict[str, Any]) -> None:
             "and the reference components' value; tolerance of the ATC run "
             f"{results['tolerances']['consistency']:g}).\n")
     else:
+        runs = len(results.get("ga", {}).get("runs", [])) or 1
+        restarted = (f" in {runs} runs (restarted {runs - 1} times after stalling, until the "
+                     "evaluation budget was spent)" if runs > 1 else "")
         run_line = (
             f"All-in-one GA over the component-level and free level-1 variables "
-            f"(`design.method: all_in_one`): {results['iterations']} generations, stopped on "
+            f"(`design.method: all_in_one`): {results['iterations']} generations{restarted}, "
+            f"the last stopped on "
             f"{results['stop_reason']}, {results['model_evaluations']} model evaluations "
             f"({results['infeasible_evaluations']} infeasible, penalized), "
             f"{results['wall_time_s']:.1f} s; every level is the same physical car (no "
