@@ -174,6 +174,10 @@ def wheel_hop_loads(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray],
     return {"front": load[:half], "rear": load[half:]}
 
 
+FORCE_BLOCK_ELEMENTS = 1 << 16
+"""Load-history values per block of :func:`bump_force_inputs` (512 kB per float array)."""
+
+
 def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping[str, np.ndarray]
                       ) -> np.ndarray:
     """Return the axle-force disturbances ``u`` (N, K, 4) of the wheel-load changes.
@@ -188,14 +192,22 @@ def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping
               for k, v in tire_coefficients(p).items()}
     first = next(iter(loads.values()))
     u = np.zeros((*first.shape, 4))
+    # the Magic Formula's dozens of elementwise passes on column blocks of about
+    # FORCE_BLOCK_ELEMENTS values, which stay in the processor cache (elementwise, so the
+    # same values as on the whole history)
+    width = max(1, FORCE_BLOCK_ELEMENTS // max(1, first.shape[0]))
     for col, name in ((2, "front"), (3, "rear")):
         op = axle["op"][name]
         alpha, gamma = (np.real(op[k])[:, None] for k in ("alpha", "gamma"))
-        for side in ("fz_in", "fz_out"):
-            fz0 = np.real(op[side])[:, None]
-            fz = np.maximum(fz0 + loads[name], 1.0)
-            u[:, :, col] += (lateral_force(alpha, fz, gamma, coeffs)
-                             - lateral_force(alpha, fz0, gamma, coeffs))
+        sides = [(np.real(op[side])[:, None],) for side in ("fz_in", "fz_out")]
+        sides = [(fz0, lateral_force(alpha, fz0, gamma, coeffs)) for (fz0,) in sides]
+        for s in range(0, first.shape[1], width):
+            block = loads[name][:, s:s + width]
+            total = 0.0
+            for fz0, static in sides:
+                fz = np.maximum(fz0 + block, 1.0)
+                total = total + (lateral_force(alpha, fz, gamma, coeffs) - static)
+            u[:, s:s + width, col] = total
     return u
 
 
