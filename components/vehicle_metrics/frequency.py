@@ -51,21 +51,37 @@ def modal_form(sys: Descriptor) -> tuple[np.ndarray, np.ndarray, np.ndarray] | N
     return lam, residues, Q[:, :, 0].astype(complex)
 
 
-def _variables(sys: Descriptor, w: np.ndarray) -> np.ndarray:
-    """Return every variable's response to the steering-wheel angle, ``(N, K, 8)``."""
+OUTPUT_VARIABLES = {"lateral_accel": ("beta", "r"),
+                    "steering_torque": ("delta", "F_f", "F_r", "phi")}
+"""The model variables a derived output is computed from (the others: the output itself)."""
+
+
+def _variables(sys: Descriptor, w: np.ndarray, names: tuple[str, ...] | None = None
+               ) -> np.ndarray:
+    """Return the variables' responses to the steering-wheel angle, ``(N, K, 8)``.
+
+    With ``names``, in modal form only those variables are computed (each one's sum over
+    the modes is the same as in the whole product); the others are left zero.
+    """
     if sys.modal is None:
         sys.modal = modal_form(sys) or ()
     if not sys.modal:
         return frequency_response(sys, w, slice(0, 1))[..., 0]
     lam, residues, direct = sys.modal
     poles = 1.0 / (1j * w[:, :, None] - lam[:, None, :])
-    return np.einsum("nvi,nki->nkv", residues, poles) + direct[:, None, :]
+    if names is None:
+        return np.einsum("nvi,nki->nkv", residues, poles) + direct[:, None, :]
+    rows = [IX[n] for n in names]
+    Z = np.zeros((*poles.shape[:2], residues.shape[1]), dtype=complex)
+    Z[..., rows] = (np.einsum("nvi,nki->nkv", residues[:, rows], poles)
+                    + direct[:, None, rows])
+    return Z
 
 
 def _response(sys: Descriptor, omega: np.ndarray, output: str) -> np.ndarray:
     """Return the complex response of ``output`` to the steering-wheel angle, ``(N, K)``."""
     w = np.broadcast_to(np.asarray(omega, float), (sys.A.shape[0], np.shape(omega)[-1]))
-    Z = _variables(sys, w)
+    Z = _variables(sys, w, OUTPUT_VARIABLES.get(output, (output,)))
     s = 1j * w
     if output == "lateral_accel":
         return lateral_acceleration(sys, Z, s)
