@@ -199,8 +199,8 @@ def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping
     for col, name in ((2, "front"), (3, "rear")):
         op = axle["op"][name]
         alpha, gamma = (np.real(op[k])[:, None] for k in ("alpha", "gamma"))
-        sides = [(np.real(op[side])[:, None],) for side in ("fz_in", "fz_out")]
-        sides = [(fz0, lateral_force(alpha, fz0, gamma, coeffs)) for (fz0,) in sides]
+        static_loads = [np.real(op[side])[:, None] for side in ("fz_in", "fz_out")]
+        sides = [(fz0, lateral_force(alpha, fz0, gamma, coeffs)) for fz0 in static_loads]
         for s in range(0, first.shape[1], width):
             block = loads[name][:, s:s + width]
             total = 0.0
