@@ -175,3 +175,41 @@ def test_array_duplicate_rule_is_pymoos():
     expected = DefaultDuplicateElimination().do(Population.new(X=X), Population.new(X=parents))
     np.testing.assert_array_equal(kept, expected.get("X"))
     assert len(kept) == 26
+
+
+def _rosenbrock_problem(driver, pop: int, scaler: float):
+    """Rosenbrock (minimum 0 at (1, 1)) as a population ExecComp, objective times ``scaler``."""
+    import openmdao.api as om
+
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("p", om.ExecComp(
+        "f = (1 - x0)**2 + 100 * (x1 - x0**2)**2", f={"shape": (pop,)},
+        x0={"shape": (pop,)}, x1={"shape": (pop,)}, has_diag_partials=True))
+    for name in ("p.x0", "p.x1"):
+        prob.model.add_design_var(name, lower=-2.0, upper=2.0)
+    prob.model.add_objective("p.f", scaler=scaler)
+    prob.driver = driver
+    prob.setup()
+    return prob
+
+
+@pytest.mark.parametrize("relative_ftol", [None, 1e-12])
+def test_polish_relative_ftol_stops_independently_of_the_objective_size(relative_ftol):
+    """SLSQP's ftol (1e-6) is absolute: on an objective of size 1e-7 it stops after its
+    first step, far from Rosenbrock's minimum (1, 1); with ``polish_relative_ftol`` it
+    minimizes f / |f of the GA's best| and reaches it, as it does unscaled."""
+    pop = 16
+    ends = {}
+    for scaler in (1.0, 1e-7):
+        drv = GADriver(vectorized=True, pop_size=pop, max_gen=5, seed=2, disp=False,
+                       polish_method="SLSQP", polish_maxiter=200,
+                       polish_relative_ftol=relative_ftol)
+        prob = _rosenbrock_problem(drv, pop, scaler)
+        prob.run_driver()
+        x = np.array([drv.ga_result.best_design[n][0] for n in ("p.x0", "p.x1")])
+        ends[scaler] = np.max(np.abs(x - 1.0))
+    assert ends[1.0] < 1e-3
+    if relative_ftol is None:
+        assert ends[1e-7] > 0.05
+    else:
+        assert ends[1e-7] < 1e-3

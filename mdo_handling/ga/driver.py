@@ -164,6 +164,11 @@ class GADriver(Driver):
         d("polish_method", default=None, types=str, allow_none=True,
           desc="scipy.optimize.minimize method polishing the best design (single objective).")
         d("polish_maxiter", default=100, types=int, lower=1, desc="Polish iteration limit.")
+        d("polish_relative_ftol", default=None, types=float, allow_none=True, lower=0.0,
+          desc="None: the SciPy method's own stopping tolerance. A number: the polish "
+               "minimizes the objective divided by |f| of the GA's best and stops when it "
+               "improves by less than this (SLSQP's and L-BFGS-B's ftol), so the stop no "
+               "longer depends on the objective's magnitude (ga.polish.polish).")
         d("run_folder", default=None, allow_none=True,
           desc="Folder for ga_history.csv, ga_pareto.csv and ga_best.json.")
         d("disp", default=True, types=bool, desc="Print one progress line per generation "
@@ -365,7 +370,8 @@ class GADriver(Driver):
         if opts["polish_method"] and layout.n_obj == 1:
             x0 = result.population_x[0]
             pres = polish(evaluator, x0, float(result.best_f[0]), layout.xl, layout.xu,
-                          opts["polish_method"], opts["polish_maxiter"], tol, EQUALITY_TOL)
+                          opts["polish_method"], opts["polish_maxiter"], tol, EQUALITY_TOL,
+                          relative_ftol=opts["polish_relative_ftol"])
             result.polish = {k: v for k, v in vars(pres).items() if k != "x"}
             result.n_evaluations = evaluator.n_evaluations
             if pres.accepted:

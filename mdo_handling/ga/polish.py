@@ -18,6 +18,8 @@ from mdo_handling.ga.evaluation import Evaluation, ModelEvaluator
 
 CONSTRAINED_METHODS = ("SLSQP", "COBYLA", "COBYQA", "trust-constr")
 GRADIENT_METHODS = ("SLSQP", "L-BFGS-B", "trust-constr", "BFGS", "CG", "TNC")
+RELATIVE_FTOL_METHODS = ("SLSQP", "L-BFGS-B")
+"""Methods whose ``ftol`` option :func:`polish`'s ``relative_ftol`` sets."""
 
 
 @dataclass
@@ -94,20 +96,32 @@ def is_feasible(ev: Evaluation, ieq_tol: float, eq_tol: float) -> bool:
 
 
 def polish(evaluator: ModelEvaluator, x0, f0: float, xl, xu, method: str, maxiter: int,
-           ieq_tol: float, eq_tol: float, fd_step: float = 1e-6) -> PolishResult:
+           ieq_tol: float, eq_tol: float, fd_step: float = 1e-6,
+           relative_ftol: float | None = None) -> PolishResult:
     """Minimize the first objective from ``x0`` with ``scipy.optimize.minimize``.
 
     Constraints are handed to methods in :data:`CONSTRAINED_METHODS` (``g <= 0`` becomes
     SciPy's ``-g >= 0``); other methods see the bounds only and their end point must
     still pass the feasibility check to be accepted.
+
+    With ``relative_ftol`` the method minimizes ``f / |f0|`` with that ``ftol``. SLSQP's
+    ``ftol`` is absolute (its default 1e-6 stops a penalty-only objective of size 1e-5, an
+    ATC child tracking its targets, at gaps of about 1 %), and L-BFGS-B's is relative to
+    ``max(|f|, 1)``; on the objective scaled by its starting value both stop at the same
+    relative improvement whatever the objective's magnitude. The argmin is unchanged.
     """
     n0 = evaluator.n_evaluations
     model = _CachedModel(evaluator, np.asarray(xl), np.asarray(xu), fd_step)
     use_grad = method in GRADIENT_METHODS
-    kwargs: dict = {"method": method, "bounds": Bounds(xl, xu),
-                    "options": {"maxiter": maxiter}}
+    options: dict = {"maxiter": maxiter}
+    scale = 1.0
+    if relative_ftol is not None:
+        scale = 1.0 / max(abs(float(f0)), np.finfo(float).tiny)
+        if method in RELATIVE_FTOL_METHODS:
+            options["ftol"] = relative_ftol
+    kwargs: dict = {"method": method, "bounds": Bounds(xl, xu), "options": options}
     if use_grad:
-        kwargs["jac"] = lambda x: model.gradients(x)[0]
+        kwargs["jac"] = lambda x: scale * model.gradients(x)[0]
     lay = evaluator.layout
     if method in CONSTRAINED_METHODS:
         cons = []
@@ -123,7 +137,8 @@ def polish(evaluator: ModelEvaluator, x0, f0: float, xl, xu, method: str, maxite
             cons.append(c)
         if cons:
             kwargs["constraints"] = cons
-    res = minimize(lambda x: float(model.at(x).F[0, 0]), np.asarray(x0, dtype=float), **kwargs)
+    res = minimize(lambda x: scale * float(model.at(x).F[0, 0]), np.asarray(x0, dtype=float),
+                   **kwargs)
     x = np.clip(res.x, xl, xu)
     ev = model.at(x)
     feasible = is_feasible(ev, ieq_tol, eq_tol)

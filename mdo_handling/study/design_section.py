@@ -83,6 +83,13 @@ LEVEL2_SECTION = s.section({
                        default="SLSQP", choices=["none", "SLSQP", "L-BFGS-B"]),
     "maxiter": s.integer("Iterations of the polish / of the gradient solver.", default=40,
                          minimum=1),
+    "polish_ftol": s.number("GA: the polish stops when the element's penalized objective, "
+                            "divided by its value at the GA's best, improves by less than "
+                            "this. An element's objective is its penalties alone, whose size "
+                            "the weights set, so an absolute tolerance (SLSQP's 1e-6) would "
+                            "stop it at gaps set by the weights (measured: 1.7 % on the "
+                            "maximum-performance Comfort concept).", default=1e-3,
+                            minimum=0.0),
     "tol": s.number("Gradient solver: SLSQP tolerance.", default=1e-8, minimum=0.0),
 }, "Sub-problem solver of the level-2 elements.")
 

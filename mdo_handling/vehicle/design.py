@@ -538,6 +538,7 @@ class VehicleDesignSetup:
                               ftol=float(ga["function_tolerance"]),
                               stall_generations=int(ga["stall_generations"]),
                               polish_method=lv2_polish, polish_maxiter=int(lv2["maxiter"]),
+                              polish_relative_ftol=float(lv2["polish_ftol"]),
                               warm_start_radius=lv2["warm_start_radius"])
         base = atc_settings.driver_from_settings(sec["atc"], seed=seed)
         driver = _ProgressATCDriver()
