@@ -88,11 +88,15 @@ def test_vehicle_history_csv_is_physical_and_readable(tmp_path):
     assert {"vehicle", "kinematics_front", "compliance_front"} <= elements
     for g in generations:
         assert g.get("final") or {"generation", "best", "mean", "pop_size"} <= set(g)
-        # the last responses are the level-2 coefficients the run reports, in their units
+        # the last responses are the level-2 coefficients the run reports, in their units:
+        # the kinematic ones exactly; the report builds the car on the kinematics element's
+        # knuckle points, so a compliance differs from its element's own (on its copy of the
+        # points) by the copy gap, within the consistency tolerance of 1 %
     last = rows[-1]
     for name, value in results["level2"]["front"]["responses"].items():
+        tol = 1e-2 if "compliance" in name else 1e-9
         assert last[f"response {name.replace('_', ' ')} ({_units(name)})"] == pytest.approx(
-            value, rel=1e-9, abs=1e-12), name
+            value, rel=tol, abs=1e-12), name
 
 
 def _units(name: str) -> str:
