@@ -236,7 +236,7 @@ def rigid_axle_poses(
     d = np.zeros((*shape, 3), dtype=dtype)
     z_goal = np.stack([left[:, None, 2] + travel[..., 0], right[:, None, 2] + travel[..., 1]], -1)
     done = np.zeros(shape, dtype=bool)
-    settled = 0
+    settled = np.zeros(shape, dtype=int)
     for _ in range(max_iter):
         w = np.einsum("ntij,nkj->ntki", R, rel)  # rotated points about the axle centre
         x = o[:, None, None] + d[:, :, None] + w
@@ -244,9 +244,11 @@ def rigid_axle_poses(
         res = np.concatenate([(np.sum(e * e, -1) - L2[:, None]) / 2.0,
                               x[:, :, 4:, 2] - z_goal], axis=-1)
         done = np.max(np.abs(np.real(res)), axis=-1) < NEWTON_TOLERANCE
-        # Two more steps after convergence settle the complex-step (imaginary) part too.
-        settled = settled + 1 if done.all() else 0
-        if settled > 2:
+        # Two more steps after convergence settle the complex-step (imaginary) part too;
+        # then the pose stops stepping, so that it does not depend on how long the other
+        # poses of the batch iterate (the same for any batch)
+        settled = np.where(done, settled + 1, 0)
+        if np.all(settled > 2):
             break
         J_links = np.concatenate([e, np.cross(w[:, :, :4], e)], axis=-1)
         J_z = np.concatenate([np.broadcast_to(E_Z, w[:, :, 4:].shape),
@@ -254,7 +256,7 @@ def rigid_axle_poses(
         J = np.concatenate([J_links, J_z], axis=2)
         J = np.where(np.isfinite(np.real(J)).all(axis=(-1, -2))[..., None, None], J, np.eye(6))
         step = -np.linalg.solve(J, res[..., None])[..., 0]
-        step = np.where(np.isfinite(np.real(step)), step, 0.0)
+        step = np.where(np.isfinite(np.real(step)) & (settled <= 2)[..., None], step, 0.0)
         d = d + step[..., :3]
         R = np.einsum("ntij,ntjk->ntik", rotation_matrix(step[..., 3:]), R)
     return R, done.all(axis=1)

@@ -79,6 +79,20 @@ def normalize(values: np.ndarray, reference: np.ndarray, abs_mask: np.ndarray,
     return np.where(abs_mask, _cabs(values / reference), continued)
 
 
+def rowwise_product(x: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Return ``x @ b`` (``x`` (N, K), ``b`` (K,) or (K, J)) row by row.
+
+    A BLAS product's rounding can depend on how many rows it is given, so a design's
+    attributes would differ in the last bit between a population of 7 and the 4 rows one
+    MPI rank evaluates of it (measured: Eq. 5 by 2e-15, which a polish's forward
+    differences magnify to 1e-7). A product summed along the last axis is the same for
+    every row whatever the batch.
+    """
+    if b.ndim == 1:
+        return (x * b).sum(axis=-1)
+    return (x[:, None, :] * b.T[None, :, :]).sum(axis=-1)
+
+
 def attributes(
     values: np.ndarray, reference: np.ndarray, metrics: Sequence[Any]
 ) -> np.ndarray:
@@ -86,12 +100,12 @@ def attributes(
     abs_mask = np.array([m.normalization == "abs_ratio" for m in metrics])
     K = normalize(np.atleast_2d(values), np.asarray(reference, float), abs_mask,
                   expected_signs(metrics))
-    return K @ association_matrix(metrics).T
+    return rowwise_product(K, association_matrix(metrics).T)
 
 
 def goal_deviation(attrs: np.ndarray, targets: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """Return Eq. 5, ``sum_j w_j |A_j - y_j|``, for each row of ``attrs`` (N x 4)."""
-    return _cabs(np.atleast_2d(attrs) - targets) @ weights
+    return rowwise_product(_cabs(np.atleast_2d(attrs) - targets), np.asarray(weights))
 
 
 class BrandScoringComp(om.ExplicitComponent):
@@ -187,7 +201,7 @@ class BrandScoringComp(om.ExplicitComponent):
     def compute(self, inputs, outputs) -> None:
         m, ref, bench = self._gather(inputs)
         K = normalize(m, ref, self._abs, self._sign)
-        A = K @ self._A.T
+        A = rowwise_product(K, self._A.T)
         for k, mid in enumerate(self._ids):
             outputs[f"{mid}_normalized"] = K[:, k]
         for j, attr in enumerate(ATTRIBUTES):
@@ -195,9 +209,8 @@ class BrandScoringComp(om.ExplicitComponent):
         outputs["goal_deviation"] = goal_deviation(
             A, inputs["attribute_targets"], inputs["attribute_weights"]
         )
-        outputs["benchmark_deviation"] = (
-            _cabs(m - bench) / _cabs(bench)
-        ) @ inputs["benchmark_weights"]
+        outputs["benchmark_deviation"] = rowwise_product(
+            _cabs(m - bench) / _cabs(bench), inputs["benchmark_weights"])
 
     def compute_partials(self, inputs, partials) -> None:
         m, ref, bench = self._gather(inputs)
@@ -210,9 +223,9 @@ class BrandScoringComp(om.ExplicitComponent):
             self._abs, -s_abs * m / ref**2,
             -self._sign / absr - self._sign * (m - ref) * _csign(ref) / ref**2,
         )
-        A = normalize(m, ref, self._abs, self._sign) @ self._A.T
+        A = rowwise_product(normalize(m, ref, self._abs, self._sign), self._A.T)
         gsign = _csign(A - inputs["attribute_targets"]) * inputs["attribute_weights"]  # (N, 4)
-        dg_dK = gsign @ self._A  # (N, M)
+        dg_dK = rowwise_product(gsign, self._A)  # (N, M)
         dsign = _csign(m - bench)
         u = inputs["benchmark_weights"]
         absb = _cabs(bench)

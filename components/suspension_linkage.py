@@ -234,6 +234,9 @@ def _newton(points, R, c, target_z, active, max_iter):
         converged = small & (extra >= 3)
         if np.all(converged | ~active):
             break
+        # a converged design stops stepping, so that its result does not depend on how
+        # long the other designs of the batch iterate (the same for any batch)
+        stepping = active & ~converged
         rows = np.concatenate([d, np.cross(outer - c[:, None, :], d)], axis=-1) / L[..., None]
         if strut is not None:
             rows = np.concatenate([rows, strut.rows(c, e)], axis=1)
@@ -245,7 +248,7 @@ def _newton(points, R, c, target_z, active, max_iter):
         step = -np.linalg.solve(J, res[..., None])[..., 0]
         step = np.where((bad | ~active)[:, None], 0.0, step)
         active = active & ~bad & np.all(np.isfinite(np.real(step)), axis=1)
-        step = np.where(active[:, None], step, 0.0)
+        step = np.where((active & stepping)[:, None], step, 0.0)
         c = c + step[:, :3]
         R = np.einsum("nij,njk->nik", rotation_matrix(step[:, 3:]), R)
     return R, c, converged & active
@@ -297,14 +300,18 @@ def solve_poses(
         reached = np.zeros(n, dtype=rows.dtype)
         for i in idx:
             goal = rows[:, i]
-            gap = np.max(np.abs(np.real(goal - reached)))
-            n_sub = max(1, int(np.ceil(gap / max_step - 1e-9)))
-            for f in np.linspace(0.0, 1.0, n_sub + 1)[1:]:
+            # sub-steps per design, from its own gap (not the batch's largest), so that a
+            # design's poses do not depend on the other designs it is evaluated with
+            gap = np.abs(np.real(goal - reached))
+            n_sub = np.maximum(1, np.ceil(gap / max_step - 1e-9).astype(int))
+            for k in range(1, int(n_sub.max()) + 1):
+                moving = active & (k <= n_sub)
+                f = np.where(k >= n_sub, 1.0, k / n_sub)
                 s = reached + f * (goal - reached)
-                R, c, conv = _newton(points, R, c, z0 + s, active, max_iter)
-                newly = active & ~conv
+                R, c, conv = _newton(points, R, c, z0 + s, moving, max_iter)
+                newly = moving & ~conv
                 failed_at = np.where(newly & np.isnan(failed_at), np.real(s), failed_at)
-                active = active & conv
+                active = active & (conv | ~moving)
             reached = goal
             R_out[:, i] = R
             c_out[:, i] = c

@@ -162,3 +162,22 @@ def test_reference_of_the_expected_sign_is_the_plain_ratio():
         expected = np.abs(ratio) if m.normalization == "abs_ratio" else ratio
         np.testing.assert_allclose(prob.get_val(f"{m.id}_normalized"), expected, rtol=1e-12,
                                    atol=1e-15)
+
+
+def test_a_design_s_scores_do_not_depend_on_its_batch():
+    """Bit for bit, the attributes and Eq. 5 of a design evaluated with 6 others and with 3
+    (the rows one of two MPI ranks computes): a BLAS product's rounding depends on the
+    number of rows it is given, a product summed row by row does not."""
+    rng = np.random.default_rng(4)
+    values = REF * (1.0 + 0.3 * rng.standard_normal((7, len(REF))))
+    targets, weights = np.array([-0.2, -0.45, -0.5, -0.3]), np.array([0.25, 0.27, 0.21, 0.26])
+    names = (*ATTRIBUTES, "goal_deviation", "benchmark_deviation")
+    out = {}
+    for n, rows in ((7, np.arange(7)), (4, np.array([4, 5, 6, 6]))):
+        prob = _problem(n)
+        _set(prob, values[rows], targets, weights, REF)
+        prob.run_model()
+        out[n] = {k: prob.get_val(k).copy() for k in names}
+    for k in names:
+        np.testing.assert_array_equal(out[7][k][4:7], out[4][k][:3], err_msg=k)
+        assert np.all(np.isfinite(out[7][k])) and np.ptp(out[7][k]) > 0.0

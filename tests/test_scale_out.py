@@ -222,8 +222,8 @@ def test_mpirun_hands_out_more_units_than_ranks_and_gives_the_serial_values(seri
 @needs_mpi
 def test_a_ga_solve_on_2_ranks_equals_the_1_rank_solve_bit_for_bit(tmp_path):
     """Generic GA solves, the Pareto GA, and a whole vehicle ATC and all-in-one design (GA
-    at both levels) whose generations are split over 2 ranks: the GA solves equal to the
-    1-rank solve bit for bit; the design runs in every count and to 1e-4 in every value."""
+    at both levels) whose generations are split over 2 ranks: every value equal to the
+    1-rank solve, including the evaluation counts."""
     case = str(ROOT / "tests" / "ga_split_case.py")
     one, two = tmp_path / "one.npz", tmp_path / "two.npz"
     for command, out in (([sys.executable, case], one),
@@ -243,29 +243,5 @@ def test_a_ga_solve_on_2_ranks_equals_the_1_rank_solve_bit_for_bit(tmp_path):
     for key in a.files:
         if key.endswith((".ranks", ".bytes_gathered")):
             continue
-        if key in ("atc.result", "all_in_one.result"):
-            # the design runs agree in every count, seed and stop reason and in their values
-            # to 1e-4 (measured 2026-12-24 with numpy 2.4.6, mpich 5.0.2: up to 7e-6 on a
-            # 1e-3 gap), not bit for bit: their one-row polish steps and finite-difference
-            # stencils are split over the ranks in other batch sizes than on one rank
-            _assert_same_json(json.loads(str(a[key])), json.loads(str(b[key])), key)
-            continue
         assert a[key].dtype == b[key].dtype and a[key].shape == b[key].shape, key
         assert a[key].tobytes() == b[key].tobytes(), key  # bit for bit
-
-
-def _assert_same_json(one, two, where: str) -> None:
-    """Equal structure, integers, strings and booleans; floats within rel 1e-4 (abs 1e-9)."""
-    if isinstance(one, dict):
-        assert isinstance(two, dict) and sorted(one) == sorted(two), where
-        for k in one:
-            if k != "wall_time_s":
-                _assert_same_json(one[k], two[k], f"{where}/{k}")
-    elif isinstance(one, list):
-        assert isinstance(two, list) and len(one) == len(two), where
-        for i, (x, y) in enumerate(zip(one, two, strict=True)):
-            _assert_same_json(x, y, f"{where}[{i}]")
-    elif isinstance(one, float) and not isinstance(two, bool):
-        assert two == pytest.approx(one, rel=1e-4, abs=1e-9), where
-    else:
-        assert one == two, where

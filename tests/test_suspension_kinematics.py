@@ -336,3 +336,17 @@ def test_hardpoint_assembly_feeds_both_components():
     moved_x = DW.reference_points_mm["tie_rod_outer"][0] + 30.0
     with pytest.raises(SuspensionGeometryError, match=rf"tie_rod_outer x = {moved_x:.2f} mm"):
         single.run_model()
+
+
+def test_a_design_s_kinematics_do_not_depend_on_its_batch():
+    """Bit for bit: a design analysed with others (here also with one of larger continuation
+    gaps) equals the design alone, so that a population split over MPI ranks in other
+    batch sizes gives the same results (each design's Newton iterations and sub-steps are
+    its own)."""
+    for susp in (DW, FL):
+        P = random_population(susp, 6, 11)
+        together = analyze_kinematics(susp, P, TRAVEL)
+        for rows in ([2], [4, 5], [5, 0, 3]):
+            part = analyze_kinematics(susp, P[rows], TRAVEL)
+            for key, val in together.values.items():
+                np.testing.assert_array_equal(val[rows], part.values[key], err_msg=key)
