@@ -135,8 +135,8 @@ def test_brand_findings_of_the_dissertation(brand_run, brand_findings, concept, 
 
 @pytest.mark.xfail(reason="issue 13, open: measured 2026-12-24 with max_iter 25, "
                    "hold_consistent and the relative level-2 polish tolerance, no weight set "
-                   "is declared converged (dual residuals 0.005-0.036: the shared knuckle "
-                   "points still walk) and Comfort ended at a 2.3 % gap; "
+                   "is declared converged (dual residuals 0.004-0.06: the shared knuckle "
+                   "points still walk) and Comfort ended at a 1.27 % gap; "
                    "docs/case_studies.md", strict=False)
 def test_every_max_performance_concept_converges_consistently(max_performance_run):
     assert list(max_performance_run["concepts"]) == ["Sporty", "Fun-to-Drive", "Comfort",
