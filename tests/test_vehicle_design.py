@@ -39,11 +39,14 @@ from mdo_handling.vehicle.design import (
 )
 from mdo_handling.vehicle.elements import (
     COMPLIANCE_IDS,
+    KINEMATIC_IDS,
     AffineComp,
     AxleElementSpec,
     BushingComp,
     ComplianceElementGroup,
     InfeasibilityPenaltyComp,
+    KinematicsElementGroup,
+    SuspensionElementGroup,
     free_links,
 )
 
@@ -186,6 +189,60 @@ def test_hierarchy_has_one_vehicle_and_two_elements_per_axle(both_axles):
     table10 = DESIGN_VARIABLES["lat_force_compliance_steer_rear"].default
     assert both_axles.scale["lat_force_compliance_steer_rear"] == max(abs(compliance), table10)
     assert compliance == pytest.approx(table10, rel=0.011)
+
+
+def test_the_axle_partition_puts_both_components_of_an_axle_on_one_set_of_points(both_axles):
+    """``level2.partition: axle``: one element per axle, no knuckle-point coordination, and
+    the element's responses are those of the two split elements at the same design."""
+    sec = expand_section({"vehicle": str(VEHICLE), "redesigned_axles": ["front", "rear"],
+                          "level2": {"partition": "axle"}})
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*with units of 'unitless'")
+        joint = VehicleDesignSetup(sec, BMW)
+    h = joint.hierarchy
+    assert [[e.name for e in lv] for lv in h.levels] == [
+        ["vehicle"], ["suspension_front", "suspension_rear"]]
+    assert {t.name for t in h["vehicle"].targets} == set(joint.cascaded)  # no hp_<axle>
+    for axle, points, nf in (("front", 4, 4), ("rear", 6, 5)):
+        el = h[f"suspension_{axle}"]
+        assert el.variable("u").dims == (points, 3) and el.variable("bushings").dims == (nf,)
+        assert sorted(lk.target for lk in h.links if lk.child == el.name) == sorted(
+            (*KINEMATIC_IDS[axle], *COMPLIANCE_IDS[axle]))
+    # three designs of the rear axle through the joint group and the two split groups
+    rng = np.random.default_rng(4)
+    u = rng.uniform(-0.3, 0.3, (3, 6, 3))
+    ratio = rng.uniform(0.5, 2.0, (3, 5))
+    specs = joint.axle_specs["rear"]
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("both", SuspensionElementGroup(spec=specs["suspension"],
+                                                            vec_size=3))
+    prob.model.add_subsystem("kin", KinematicsElementGroup(spec=specs["kinematics"],
+                                                           vec_size=3))
+    prob.model.add_subsystem("comp", ComplianceElementGroup(spec=specs["compliance"],
+                                                            vec_size=3))
+    prob.setup()
+    for name in ("both.u", "kin.u", "comp.u"):
+        prob.set_val(name, u)
+    prob.set_val("both.bushings.ratio", ratio)
+    prob.set_val("comp.bushings.ratio", ratio)
+    prob.run_model()
+    assert np.all(prob.get_val("both.objective.infeasible") == 0.0)
+    for group, ids in (("kin", KINEMATIC_IDS["rear"]), ("comp", COMPLIANCE_IDS["rear"])):
+        for i in ids:
+            got = prob.get_val(f"both.responses.{i}")
+            assert np.array_equal(got, prob.get_val(f"{group}.responses.{i}")), i
+            assert np.ptp(got) > 0.0, i  # the designs differ
+    # a design either component rejects is penalized by the joint element: a non-finite
+    # knuckle point (both components), a non-finite bushing (the compliance only)
+    u[1, 0, 0] = np.nan
+    ratio[2, 0] = np.nan
+    prob.set_val("both.u", u)
+    prob.set_val("kin.u", u)
+    prob.set_val("both.bushings.ratio", ratio)
+    prob.run_model()
+    assert prob.get_val("kin.objective.infeasible").tolist() == [0.0, 1.0, 0.0]
+    assert prob.get_val("both.objective.infeasible").tolist() == [0.0, 1.0, 1.0]
+    assert prob.get_val("both.objective.objective").tolist() == [0.0, 1e3, 1e3]
 
 
 def test_reference_components_match_an_independent_analysis(both_axles):
@@ -402,3 +459,41 @@ def test_vehicle_hierarchy_end_to_end_bmw_targets(tmp_path):
     assert any("|GA.vehicle." in c for c in cases)
     assert any("|GA.kinematics_front." in c for c in cases)
     assert any("ATC iteration 1" in line for line in lines)
+
+
+@pytest.mark.slow
+def test_the_axle_partition_designs_the_car_it_reports(tmp_path):
+    """``level2.partition: axle`` end to end (a comfort goal out of reach, which pulls the
+    chassis): one element per axle returns one set of knuckle points, which move, and the
+    final metrics are those of the component-level design analysed without the
+    hierarchy."""
+    section = {
+        "vehicle": str(VEHICLE), "level2": {"partition": "axle", "pop_size": 16,
+                                            "max_generations": 1, "maxiter": 10},
+        "ga": {"pop_size": 12, "max_generations": 2, "stall_generations": 2,
+               "polish": "SLSQP", "polish_maxiter": 6},
+        "atc": {"max_iter": 2, "weight_step": 0.1},
+    }
+    comfort = {"kind": "goal", "targets": {"comfort": 5.0}, "weights": {"comfort": 1.0}}
+    folder = RunFolder(tmp_path / "run")
+    res = run_vehicle_design(section, comfort, seed=3, progress=lambda _: None, folder=folder)
+    json.dumps(res)
+    assert res["subproblem_solves"] == 2 * res["iterations"]  # vehicle, suspension_front
+    lv = res["level2"]["front"]
+    assert lv["hardpoint_copy_gap_mm"] == 0.0
+    assert "hardpoints_front" not in res["consistency"]["per_variable"]
+    assert set(res["consistency"]["per_variable"]) == {*KINEMATIC_IDS["front"],
+                                                       *COMPLIANCE_IDS["front"]}
+    for k, r in lv["responses"].items():  # the car reported is the components' car
+        assert res["final"]["variables"][k] == r
+    shift = max(np.linalg.norm(np.subtract(lv["hardpoints"][p], res["reference"]["hardpoints"][
+        "front"][p])) for p in lv["hardpoints"])
+    assert shift > 1.0  # mm: the knuckle points moved
+    start = res["reference"]["component_design"]["objective"]
+    assert res["final"]["objective"] < 0.9 * start
+    direct = direct_final_metrics(res)
+    for k, v in direct.items():
+        assert res["final"]["metrics"][k] == pytest.approx(v, rel=1e-8, abs=1e-10), k
+    reader = om.CaseReader(str(tmp_path / "run" / "cases.sql"))
+    assert any("|GA.suspension_front." in c for c in reader.list_cases("driver",
+                                                                       out_stream=None))

@@ -325,8 +325,10 @@ def report(folder, results: dict[str, Any]) -> None:
             for k, t in lv["targets"].items():
                 c_rows.append([k, units.get(k) or "-", t, lv["responses"][k],
                                results["consistency"]["per_variable"][k]])
-            c_rows.append([f"hardpoints_{axle}", "packaging half-widths", "-", "-",
-                           results["consistency"]["per_variable"][f"hardpoints_{axle}"]])
+            hp_gap = results["consistency"]["per_variable"].get(f"hardpoints_{axle}")
+            if hp_gap is not None:  # the split partition's shared knuckle points
+                c_rows.append([f"hardpoints_{axle}", "packaging half-widths", "-", "-",
+                               hp_gap])
         folder.write_table("consistency", c_head, c_rows, 4)
 
     if a3[0] is not None:

@@ -91,7 +91,14 @@ LEVEL2_SECTION = s.section({
                             "maximum-performance Comfort concept).", default=1e-3,
                             minimum=0.0),
     "tol": s.number("Gradient solver: SLSQP tolerance.", default=1e-8, minimum=0.0),
-}, "Sub-problem solver of the level-2 elements.")
+    "partition": s.string("How an axle's suspension is split into level-2 elements: 'split' "
+                          "(the dissertation's Figure 13: a kinematics and a compliance "
+                          "element, each with its own copy of the knuckle points, tied "
+                          "through a level-1 target) or 'axle' (one element per axle holding "
+                          "both components on one set of knuckle points, which are then "
+                          "local variables and need no coordination).", default="split",
+                          choices=["split", "axle"]),
+}, "Sub-problem solver and partition of the level-2 elements.")
 
 ALL_IN_ONE_SECTION = s.section({
     "pop_size": s.integer("Individuals per generation.", default=48, minimum=2),

@@ -14,7 +14,9 @@ generic ATC driver (:mod:`mdo_handling.atc`):
   the eight (front) or four (rear) kinematic coefficients) and ``compliance_<axle>``
   (knuckle points and bushing stiffnesses -> the three compliance coefficients). Each
   holds its own copy of the knuckle points and returns it; both copies are tied to the
-  same level-1 target (DESIGN.md §5).
+  same level-1 target (DESIGN.md §5). With ``design.level2.partition: axle`` one element
+  per axle, ``suspension_<axle>``, holds both components on one set of knuckle points
+  (local variables, no ``hp_<axle>`` target).
 
 The model is one OpenMDAO Problem (:class:`~mdo_handling.atc.ATCModel`): ``level1.vehicle``
 and ``level2.kinematics_front``, ``level2.compliance_front``, ... with the six subsystem
@@ -87,6 +89,7 @@ from mdo_handling.vehicle.elements import (
     AxleElementSpec,
     ComplianceElementGroup,
     KinematicsElementGroup,
+    SuspensionElementGroup,
     VehicleElementGroup,
     VehicleElementSpec,
     free_links,
@@ -351,25 +354,35 @@ class VehicleDesignSetup:
         self.axle_specs: dict[str, dict[str, AxleElementSpec]] = {}
         elements, links = [], []
         lo_r, hi_r = self.section["bushing_ratio_bounds"][:2]
+        joint = self.section["level2"]["partition"] == "axle"
         for axle in self.axles:
             susp = self.suspensions[axle]
             d = len(susp.design_points())
-            targets.append(Variable(f"hp_{axle}", -1.0, 1.0, 0.0, shape=(d, 3)))
             self.axle_specs[axle] = self._axle_specs(axle)
             kin, comp = self.axle_specs[axle]["kinematics"], self.axle_specs[axle]["compliance"]
             u = Variable("u", -1.0, 1.0, 0.0, shape=(d, 3), path="u")
+            nf = len(comp.free_links)
+            bushings = Variable("bushings", lo_r, hi_r, 1.0, shape=nf, path="bushings.ratio")
+            if joint:
+                both = self.axle_specs[axle]["suspension"]
+                elements.append(Element(
+                    f"suspension_{axle}", 2, lambda n, spec=both: SuspensionElementGroup(
+                        spec=spec, vec_size=n), parent="vehicle", local_vars=[u, bushings],
+                    responses=[Response(i, path=f"responses.{i}") for i in both.ids],
+                    objective="objective.objective"))
+                links += [Link("vehicle", i, f"suspension_{axle}", i) for i in both.ids]
+                continue
+            targets.append(Variable(f"hp_{axle}", -1.0, 1.0, 0.0, shape=(d, 3)))
             hp = Response("hp", path="link.u_copy", shape=(d, 3))
             elements.append(Element(
                 f"kinematics_{axle}", 2, lambda n, spec=kin: KinematicsElementGroup(
                     spec=spec, vec_size=n), parent="vehicle", local_vars=[u],
                 responses=[*(Response(i, path=f"responses.{i}") for i in kin.ids), hp],
                 objective="objective.objective"))
-            nf = len(comp.free_links)
             elements.append(Element(
                 f"compliance_{axle}", 2, lambda n, spec=comp: ComplianceElementGroup(
                     spec=spec, vec_size=n), parent="vehicle",
-                local_vars=[u, Variable("bushings", lo_r, hi_r, 1.0, shape=nf,
-                                        path="bushings.ratio")],
+                local_vars=[u, bushings],
                 responses=[*(Response(i, path=f"responses.{i}") for i in comp.ids), hp],
                 objective="objective.objective"))
             for kind, spec in (("kinematics", kin), ("compliance", comp)):
@@ -408,16 +421,18 @@ class VehicleDesignSetup:
         return out
 
     def _axle_specs(self, axle: str) -> dict[str, AxleElementSpec]:
-        """The kinematics and compliance element specifications of ``axle``."""
+        """The element specifications of ``axle``: ``kinematics``, ``compliance`` (the
+        ``split`` partition) and ``suspension`` (both components, the ``axle`` partition)."""
         susp = self.suspensions[axle]
-        return {
-            "kinematics": AxleElementSpec(axle, susp, KINEMATIC_IDS[axle],
-                                          {i: self.scale[i] for i in KINEMATIC_IDS[axle]}),
-            "compliance": AxleElementSpec(axle, susp, COMPLIANCE_IDS[axle],
-                                          {i: self.scale[i] for i in COMPLIANCE_IDS[axle]},
-                                          free_links=free_links(susp),
-                                          tire_vertical_stiffness=self.tire_stiffness),
-        }
+
+        def spec(ids: tuple[str, ...]) -> AxleElementSpec:
+            return AxleElementSpec(axle, susp, ids, {i: self.scale[i] for i in ids},
+                                   free_links=free_links(susp),
+                                   tire_vertical_stiffness=self.tire_stiffness)
+
+        return {"kinematics": spec(KINEMATIC_IDS[axle]),
+                "compliance": spec(COMPLIANCE_IDS[axle]),
+                "suspension": spec((*KINEMATIC_IDS[axle], *COMPLIANCE_IDS[axle]))}
 
     def _reference_components(self, axle: str) -> dict[str, Any]:
         """Coefficients of the suspension plugin's reference hardpoints and bushings."""
@@ -692,21 +707,24 @@ def run_vehicle_design(study_section: Mapping[str, Any], objective: Mapping[str,
     design = res.design
     level1_vars = _physical_targets(setup, design)
     level1_eval = setup.evaluate_vehicle({**setup.reference_values, **level1_vars})
-    axles = {a: (np.asarray(design[f"kinematics_{a}"]["u"]),
-                 np.asarray(design[f"compliance_{a}"]["bushings"])) for a in setup.axles}
+    joint = section["level2"]["partition"] == "axle"
+    kin_el, comp_el = (("suspension", "suspension") if joint else ("kinematics", "compliance"))
+    axles = {a: (np.asarray(design[f"{kin_el}_{a}"]["u"]),
+                 np.asarray(design[f"{comp_el}_{a}"]["bushings"])) for a in setup.axles}
     blocks = result_blocks(setup, {n: level1_vars[n] for n in setup.local}, axles)
     per_variable: dict[str, float] = {}
     for axle, lv in blocks["level2"].items():
         u_kin = axles[axle][0]
-        u_comp = np.asarray(design[f"compliance_{axle}"]["u"])
+        u_comp = np.asarray(design[f"{comp_el}_{axle}"]["u"])
         lv["targets"] = {i: level1_vars[i] for i in lv["responses"]}
         lv["hardpoint_copy_gap_mm"] = float(np.max(np.abs(u_kin - u_comp) * setup.axle_specs[
             axle]["kinematics"].half_width) * 1e3)
         for i, r in lv["responses"].items():
             per_variable[i] = abs(lv["targets"][i] - r) / setup.scale[i]
-        hp_t = np.asarray(design["vehicle"][f"hp_{axle}"])
-        per_variable[f"hardpoints_{axle}"] = float(max(np.max(np.abs(hp_t - u_kin)),
-                                                       np.max(np.abs(hp_t - u_comp))))
+        if not joint:  # the knuckle points' level-1 target and its two copies
+            hp_t = np.asarray(design["vehicle"][f"hp_{axle}"])
+            per_variable[f"hardpoints_{axle}"] = float(max(np.max(np.abs(hp_t - u_kin)),
+                                                           np.max(np.abs(hp_t - u_comp))))
     history = [{k: (float(v) if isinstance(v, (float, np.floating)) else v)
                 for k, v in row.items() if ":" not in k} for row in res.history]
     for row in history:

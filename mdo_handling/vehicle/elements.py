@@ -10,6 +10,8 @@ builds the OpenMDAO group of each element for a population of ``vec_size`` desig
   kinematic coefficients.
 * :class:`ComplianceElementGroup` (level 2, per axle): knuckle points and bushing
   stiffnesses -> compliance coefficients.
+* :class:`SuspensionElementGroup` (level 2, per axle, the ``axle`` partition): both
+  components of an axle on one set of knuckle points.
 
 Scaling of the links
 --------------------
@@ -363,26 +365,29 @@ class AxleElementSpec:
         return susp.reference_hardpoints()[idx]
 
 
-def _points_and_assembly(group: om.Group, spec: AxleElementSpec, n: int) -> None:
+def _points_and_assembly(group: om.Group, spec: AxleElementSpec, n: int,
+                         linked: bool = True) -> None:
     ref, half = spec.reference_points, spec.half_width
     d = ref.shape[0]
     group.add_subsystem("points", AffineComp(vec_size=n, entries=[
         ("u", "design_points", (d, 3), None, "m", half, ref, 0.0)]), promotes_inputs=["u"])
-    # The element's copy of the linking variable, returned to the parent as a response.
-    group.add_subsystem("link", AffineComp(vec_size=n, entries=[
-        ("u", "u_copy", (d, 3), None, None, 1.0, 0.0, 0.0)]), promotes_inputs=["u"])
+    if linked:
+        # The element's copy of the linking variable, returned to the parent as a response.
+        group.add_subsystem("link", AffineComp(vec_size=n, entries=[
+            ("u", "u_copy", (d, 3), None, None, 1.0, 0.0, 0.0)]), promotes_inputs=["u"])
     group.add_subsystem("assembly", HardpointAssemblyComp(suspension=spec.suspension,
                                                           vec_size=n))
     group.connect("points.design_points", "assembly.design_points")
 
 
-def _responses(group: om.Group, spec: AxleElementSpec, n: int, source: str,
+def _responses(group: om.Group, spec: AxleElementSpec, n: int, sources: Mapping[str, str],
                units: Mapping[str, str | None]) -> None:
+    """Scaled responses ``responses.<id>`` of ``sources`` (``{id: analysis subsystem}``)."""
     entries = [(f"{id_}:value", id_, (), units[id_], None, 1.0 / spec.scales[id_], 0.0, 0.0)
                for id_ in spec.ids]
     group.add_subsystem("responses", AffineComp(vec_size=n, entries=entries))
     for id_ in spec.ids:
-        group.connect(f"{source}.{id_}", f"responses.{id_}:value")
+        group.connect(f"{sources[id_]}.{id_}", f"responses.{id_}:value")
 
 
 def _finite_difference_if_single(group: om.Group, n: int) -> None:
@@ -429,15 +434,40 @@ class KinematicsElementGroup(_AxleElementGroup):
         _responses_and_penalty(self, spec, n, "kinematics")
 
 
-def _responses_and_penalty(group: om.Group, spec: AxleElementSpec, n: int, analysis: str) -> None:
-    """Add the scaled responses of ``analysis`` and its infeasibility penalty objective."""
+def _responses_and_penalty(group: om.Group, spec: AxleElementSpec, n: int,
+                           *analyses: str) -> None:
+    """Add the scaled responses of ``analyses`` and their infeasibility penalty objective.
+
+    Each id of ``spec.ids`` is read from the analysis that outputs it (kinematic ids from
+    ``kinematics``, compliance ids from ``compliance``).
+    """
     units = {id_: _catalogue_units(id_) for id_ in spec.ids}
-    _responses(group, spec, n, analysis, units)
-    flag = f"{analysis}_infeasible"
-    pen = group.add_subsystem("objective", InfeasibilityPenaltyComp(vec_size=n, flags=(flag,)))
+    compliance = {i for ids in COMPLIANCE_IDS.values() for i in ids}
+    sources = {id_: ("compliance" if id_ in compliance else "kinematics") for id_ in spec.ids}
+    if set(sources.values()) - set(analyses):
+        raise ValueError(f"element of {spec.ids} needs {set(sources.values())}, "
+                         f"has {analyses}")
+    _responses(group, spec, n, sources, units)
+    flags = tuple(f"{analysis}_infeasible" for analysis in analyses)
+    pen = group.add_subsystem("objective", InfeasibilityPenaltyComp(vec_size=n, flags=flags))
     _finite_difference_if_single(group, n)
     spec.penalty_comps.append(pen)
-    group.connect(f"{analysis}.{flag}_{spec.axle}", f"objective.{flag}")
+    for analysis, flag in zip(analyses, flags, strict=True):
+        group.connect(f"{analysis}.{flag}_{spec.axle}", f"objective.{flag}")
+
+
+def _add_compliance(group: om.Group, spec: AxleElementSpec, n: int) -> None:
+    """Bushings (``bushings.ratio``) and the compliance component on ``assembly``."""
+    links = spec.suspension.reference_stiffness()[0]
+    group.add_subsystem("bushings", BushingComp(vec_size=n, reference=links,
+                                                free=spec.free_links))
+    group.add_subsystem("compliance", SuspensionComplianceComp(
+        suspension=spec.suspension, vec_size=n, axle=spec.axle))
+    if spec.tire_vertical_stiffness is not None:
+        group.set_input_defaults("compliance.tire_vertical_stiffness",
+                                 np.full(n, spec.tire_vertical_stiffness), units="N/mm")
+    group.connect("assembly.hardpoints", "compliance.hardpoints")
+    group.connect("bushings.link_stiffness", "compliance.link_stiffness")
 
 
 class ComplianceElementGroup(_AxleElementGroup):
@@ -450,19 +480,33 @@ class ComplianceElementGroup(_AxleElementGroup):
 
     def setup(self) -> None:
         spec: AxleElementSpec = self.options["spec"]
-        n, axle = self.options["vec_size"], spec.axle
+        n = self.options["vec_size"]
         _points_and_assembly(self, spec, n)
-        links = spec.suspension.reference_stiffness()[0]
-        self.add_subsystem("bushings", BushingComp(vec_size=n, reference=links,
-                                                   free=spec.free_links))
-        self.add_subsystem("compliance", SuspensionComplianceComp(
-            suspension=spec.suspension, vec_size=n, axle=axle))
-        if spec.tire_vertical_stiffness is not None:
-            self.set_input_defaults("compliance.tire_vertical_stiffness",
-                                    np.full(n, spec.tire_vertical_stiffness), units="N/mm")
-        self.connect("assembly.hardpoints", "compliance.hardpoints")
-        self.connect("bushings.link_stiffness", "compliance.link_stiffness")
+        _add_compliance(self, spec, n)
         _responses_and_penalty(self, spec, n, "compliance")
+
+
+class SuspensionElementGroup(_AxleElementGroup):
+    """Level 2, one axle's whole suspension: knuckle points and bushings -> kinematic and
+    compliance coefficients.
+
+    The ``axle`` partition of level 2 (``design.level2.partition``): the kinematics and
+    compliance components of an axle read the knuckle points of one element, so the points
+    are local variables, not a linking variable coordinated through level 1. Inputs a
+    driver sets: ``u`` (D, 3) and ``bushings.ratio`` (F,). Responses ``responses.<id>``
+    (value / scale) for the ids of ``spec`` (kinematic and compliance). Objective:
+    ``objective.objective`` (0, or the penalty of a design either component flags).
+    """
+
+    def setup(self) -> None:
+        spec: AxleElementSpec = self.options["spec"]
+        n, axle = self.options["vec_size"], spec.axle
+        _points_and_assembly(self, spec, n, linked=False)
+        self.add_subsystem("kinematics", SuspensionKinematicsComp(
+            suspension=spec.suspension, vec_size=n, axle=axle))
+        self.connect("assembly.hardpoints", "kinematics.hardpoints")
+        _add_compliance(self, spec, n)
+        _responses_and_penalty(self, spec, n, "kinematics", "compliance")
 
 
 class BushingComp(om.ExplicitComponent):
