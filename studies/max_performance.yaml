@@ -15,6 +15,14 @@ max_performance:
 design:
   vehicle: vehicles/rwd_coupe_reference.yaml
   redesigned_axles: [front]
+  level2:
+    # One level-2 element per axle (kinematics and compliance on one set of knuckle
+    # points). With the dissertation's split (two elements whose copies of the knuckle
+    # points are tied through level 1) the 500 % goal pulls the points 35-43 mm, and the
+    # consensus of the two copies walked there by a scaled 0.03 per iteration: no concept
+    # converged in 25 iterations (dual residuals 0.004-0.06), Comfort ended at 1.3795,
+    # 2.4 % above the all-in-one optimum (docs/case_studies.md, "One element per axle").
+    partition: axle
   # Defaults: targets start at the reference hardpoints' and bushings' coefficients
   # (initial_targets: components), and the compliance bounds that exclude them are
   # widened to hold Table 22's band about them (coefficient_bounds: recentred).
@@ -29,19 +37,28 @@ design:
     polish: SLSQP              # each level-1 GA solve polished (as in brand_concepts.yaml)
     polish_maxiter: 20
   atc:
-    # The 500 % goal pulls the targets beyond what the knuckle points and bushings reach,
-    # so the gaps close only as the weights grow (beta 1.3 where a gap shrinks less than
-    # half): Comfort was at 2.6 % after 15 iterations, closing ~0.8 % per iteration, and
-    # below 1 % after 18 (brand concepts converge in 3-5), hence 25.
-    max_iter: 25
+    # The 500 % goal keeps pulling the targets, so the design approaches its optimum by
+    # steps the penalty weights set (brand concepts converge in 3-5 iterations, these in
+    # 15-40): a cap, not a budget.
+    max_iter: 80
     # The cascade of issue 13 (as in brand_concepts.yaml): level 1 by blocks, initial
     # weights from the objective's sensitivity (a target's first step about 10 % of its
-    # scale), beta 1.3; converged at 1 % gaps, gap change and objective change.
+    # scale), beta 1.3; converged at 1 % gaps and gap change.
     weight_step: 0.1
     beta: 1.3
     tol_consistency: 1.0e-2
     tol_change: 1.0e-2
-    tol_objective: 1.0e-2
+    # Stationarity: the objective changed by less than 0.1 % over the last 10 iterations,
+    # and the dual residual (the targets' step times 2 w w) is below 1e-2. Measured with
+    # one element per axle and 80 iterations: once the objective stops falling its
+    # iteration-to-iteration scatter is about 1e-4 and the dual residual scatters between
+    # 6e-4 and 1.6e-2 on the level-1 GA's fresh seeds (Fun-to-Drive, iterations 40-80),
+    # so the 1e-3 of a polished GA on the analytic problems was never met twice in a row;
+    # a creep of 3e-4 per iteration (Fun-to-Drive alone, iterations 18-22) fails the
+    # window. docs/case_studies.md, "One element per axle".
+    tol_objective: 1.0e-3
+    objective_window: 10
+    tol_dual: 1.0e-2
     # Weights of entries already within 1 % stop growing: measured without this (25
     # iterations), Sporty's gaps stayed below 3e-4 from iteration 18 while its dual residual
     # rose from 7e-3 to 0.13 (the weights of consistent entries kept growing on the GA's

@@ -398,3 +398,28 @@ def test_weight_balance_lets_a_drifting_target_reach_the_optimum():
     w = balance_weights(np.array([4.0, 4.0, 4.0, 1e-4]), np.array([1e-5, 1e-2, 1e-5, 0.0]),
                         np.array([1e-3, 1.0, 1e-5, 1.0]), 3.0, 2.0, 1e-4, 1e-3)
     np.testing.assert_array_equal(w, [2.0, 4.0, 4.0, 1e-4])
+
+
+def test_an_objective_window_does_not_declare_a_creeping_design_converged():
+    """``drift_hierarchy`` with a large constant weight: the target drifts toward the optimum
+    (f* = 0.9 / 1.1) by about 1 % of the distance per iteration, so the objective changes by
+    less than 1e-3 per iteration long before it gets there. Judged on the objective alone
+    (the multiplier and dual criteria skipped), comparing with the previous iteration
+    declares the run converged 49 % above f* (measured 1.218); comparing with the objective
+    ten iterations back lets it run on to within 5 % (measured 0.855)."""
+    common = {"subsolver": GradientSubSolver(), "initial_weight": 10.0, "max_iter": 400,
+              "tol_dual": None, "tol_multiplier": None, "tol_objective": 1e-3}
+    _, previous = run_atc(drift_hierarchy(), **common)
+    _, window = run_atc(drift_hierarchy(), objective_window=10, **common)
+    f_star = 0.9 / 1.1
+    assert previous.converged and window.converged
+    assert previous.objective > 1.4 * f_star
+    assert window.objective < 1.06 * f_star
+    assert window.iterations > previous.iterations
+    # the criterion as logged is the change over the window (the scale, the largest
+    # objective of the run, is the same for the last two iterations)
+    f = [row["objective"] for row in window.history]
+    logged = [row["objective_change"] for row in window.history]
+    assert logged[-1] <= 1e-3
+    assert logged[-1] / logged[-2] == pytest.approx(
+        abs(f[-1] - f[-11]) / abs(f[-2] - f[-12]), rel=1e-9)

@@ -93,7 +93,10 @@ def _check_converged_consistently(results: dict) -> None:
         gaps = [abs(level2["targets"][i] - level2["responses"][i]) / scale[i]
                 for i in level2["targets"]]
         assert max(gaps) <= tol, name
-        assert res["consistency"]["per_variable"]["hardpoints_front"] <= tol, name
+        # the split partition's shared knuckle points (the axle partition has one set)
+        assert res["consistency"]["per_variable"].get("hardpoints_front", 0.0) <= tol, name
+        if "hardpoints_front" not in res["consistency"]["per_variable"]:
+            assert level2["hardpoint_copy_gap_mm"] == 0.0, name
         # the design moved from the consistent start (the reference components)
         assert res["final"]["objective"] < res["reference"]["component_design"]["objective"]
 
@@ -133,15 +136,15 @@ def test_brand_findings_of_the_dissertation(brand_run, brand_findings, concept, 
             assert np.isfinite(found["winner_objective"])
 
 
-@pytest.mark.xfail(reason="issue 13, open: measured 2026-12-24 with max_iter 25, "
-                   "hold_consistent and the relative level-2 polish tolerance, no weight set "
-                   "is declared converged (dual residuals 0.004-0.06: the shared knuckle "
-                   "points still walk) and Comfort ended at a 1.27 % gap; "
-                   "docs/case_studies.md", strict=False)
 def test_every_max_performance_concept_converges_consistently(max_performance_run):
     assert list(max_performance_run["concepts"]) == ["Sporty", "Fun-to-Drive", "Comfort",
                                                      "Safety"]
     _check_converged_consistently(max_performance_run)
+    # one element per axle and the windowed stationarity test (studies/max_performance.yaml,
+    # measured 2026-12-24): every weight set is declared converged, in 15-35 iterations
+    for name, res in max_performance_run["concepts"].items():
+        assert res["converged"], (name, res["stop_reason"])
+        assert res["level2"]["front"]["hardpoint_copy_gap_mm"] == 0.0, name
 
 
 def test_each_max_performance_concept_is_best_in_its_own_attribute(max_performance_run):

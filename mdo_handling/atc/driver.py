@@ -29,7 +29,10 @@ Convergence (checked after every outer iteration, before the update) requires al
   model, ``j`` over the run's iterations, the start included): the design has stopped
   improving. A stochastic sub-solver that barely moves the targets in one iteration (the
   dual residual small) while the objective still falls is not at an optimum; the first
-  iteration is compared with the start.
+  iteration is compared with the start. With ``objective_window`` ``m > 1`` the change is
+  taken over the last ``m`` iterations, ``|f_k - f_(k-m)|`` (the start where ``k < m``): a
+  design that creeps by less than the tolerance per iteration but keeps improving over
+  several is not declared converged, while a design that only scatters about its optimum is.
 
 With ``objective_floor`` set (a value the objective cannot go below, plus the loss one
 accepts: e.g. a small positive number for Eq. 5's weighted absolute deviations, which are
@@ -211,6 +214,9 @@ class ATCDriver(Driver):
         opt.declare("tol_objective", default="auto", types=tol_types,
                     desc="convergence: |f_k - f_(k-1)| relative to the largest |f| of the run; "
                     "None skips, 'auto': the sub-solver's default")
+        opt.declare("objective_window", default=1, types=int, lower=1,
+                    desc="convergence: tol_objective compares f_k with f_(k-m), m this many "
+                    "iterations back (the start where k < m); 1: the previous iteration")
         opt.declare("objective_floor", default=None, types=(float, type(None)),
                     desc="convergence: an objective at or below this value (its lower bound "
                     "plus an accepted loss) needs only the consistency criteria; None: off")
@@ -618,6 +624,7 @@ class ATCDriver(Driver):
             self._initial_weight_max = max(float(np.max(x)) for x in w.values()) if w else 1.0
         f_prev = self._model_objective()
         f_scale = abs(f_prev)
+        f_history = [f_prev]  # the whole-model objective at the start and every iteration
 
         def consistency(resp: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
             return {lk.name: design[lk.parent][lk.target] - resp[lk.name] for lk in h.links}
@@ -657,7 +664,9 @@ class ATCDriver(Driver):
             dual_rel = dual / max(1.0, max_abs(v))
             objective = self._model_objective()
             f_scale = max(f_scale, abs(objective))
-            f_change = abs(objective - f_prev) / f_scale if f_scale > 0.0 else 0.0
+            f_back = f_history[max(0, len(f_history) - opt["objective_window"])]
+            f_history.append(objective)
+            f_change = abs(objective - f_back) / f_scale if f_scale > 0.0 else 0.0
             res.solves = len(res.solve_log)
             res.evaluations = sum(r.evaluations for r in res.solve_log)
             res.gradient_evaluations = sum(r.gradient_evaluations for r in res.solve_log)

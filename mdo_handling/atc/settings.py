@@ -60,6 +60,11 @@ SECTION = s.section({
                          minimum=1e-12),
     "tol_objective": s.number("Convergence: |f_k - f_(k-1)| / max |f| of the run (absent: "
                               "the sub-solver's default).", default=None, minimum=1e-12),
+    "objective_window": s.integer("Convergence: tol_objective compares the objective with "
+                                  "the one this many iterations back (the start in the first "
+                                  "ones): a design still creeping by less than the tolerance "
+                                  "per iteration is not declared converged (1: the previous "
+                                  "iteration).", default=1, minimum=1),
     "objective_floor": s.number("Convergence: an objective at or below this value (its "
                                 "lower bound plus an accepted loss; Eq. 5 is never negative) "
                                 "needs only the consistency criteria (absent: off).",
@@ -102,8 +107,8 @@ SECTION = s.section({
 
 DRIVER_KEYS = ("scheme", "order", "max_iter", "inner_max_iter", "inner_tol",
                 "tol_consistency", "tol_change", "tol_multiplier", "tol_dual",
-                "tol_objective", "objective_floor", "initial_weight", "beta", "gamma",
-                "w_max", "weight_step", "hold_consistent", "extrapolation",
+                "tol_objective", "objective_window", "objective_floor", "initial_weight",
+                "beta", "gamma", "w_max", "weight_step", "hold_consistent", "extrapolation",
                 "weight_balance", "balance_factor", "w_min")
 """Options of an :class:`ATCDriver` that the ``atc`` section sets (every vehicle-design driver
 copies them all)."""
@@ -141,11 +146,11 @@ def driver_from_settings(settings: Mapping[str, Any], seed: int = 0,
     """
     options = {key: settings[key] for key in DRIVER_KEYS}
     options["patience"] = "auto" if settings["patience"] is None else int(settings["patience"])
-    for key in ("max_iter", "inner_max_iter"):
+    for key in ("max_iter", "inner_max_iter", "objective_window"):
         options[key] = int(options[key])
     options["hold_consistent"] = bool(options["hold_consistent"])
     for key in set(DRIVER_KEYS) - {"scheme", "order", "max_iter", "inner_max_iter",
-                                     "hold_consistent"}:
+                                     "objective_window", "hold_consistent"}:
         if options[key] is None and key in ("weight_step", "objective_floor"):
             continue
         absent = options[key] is None and key.startswith("tol_")
