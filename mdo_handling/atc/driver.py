@@ -428,14 +428,16 @@ class ATCDriver(Driver):
                 auto[t.name] = np.minimum(np.sqrt(g / (2.0 * d)), opt["w_max"])
             mean = float(np.exp(np.mean(np.log(np.concatenate(
                 [np.ravel(a) for a in auto.values()])))))
+            coordination_only = False
             for lk in h.links_to_children(el.name):
                 target = el.variable(lk.target)
+                coordination_only |= target.name not in auto
                 w[lk.name] = (auto[target.name].copy() if target.name in auto
                               else np.full(target.dims, min(mean, opt["w_max"])))
             self._log(f"ATC initial weights of {el.name!r} from the objective's sensitivity "
                       f"(step {d:g}): {min(float(np.min(a)) for a in auto.values()):.3g} to "
-                      f"{max(float(np.max(a)) for a in auto.values()):.3g}, coordination "
-                      f"targets {mean:.3g}")
+                      f"{max(float(np.max(a)) for a in auto.values()):.3g}"
+                      + (f", coordination targets {mean:.3g}" if coordination_only else ""))
         return w
 
     # -- whole-model evaluation --------------------------------------------------------------
