@@ -141,7 +141,7 @@ def test_every_max_performance_concept_converges_consistently(max_performance_ru
                                                      "Safety"]
     _check_converged_consistently(max_performance_run)
     # one element per axle and the windowed stationarity test (studies/max_performance.yaml,
-    # measured 2026-12-24): every weight set is declared converged, in 15-35 iterations
+    # measured 2026-12-24): every weight set is declared converged, in 15-40 iterations
     for name, res in max_performance_run["concepts"].items():
         assert res["converged"], (name, res["stop_reason"])
         assert res["level2"]["front"]["hardpoint_copy_gap_mm"] == 0.0, name
