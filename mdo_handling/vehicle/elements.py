@@ -435,19 +435,18 @@ class KinematicsElementGroup(_AxleElementGroup):
 
 
 def _responses_and_penalty(group: om.Group, spec: AxleElementSpec, n: int,
-                           *analyses: str) -> None:
-    """Add the scaled responses of ``analyses`` and their infeasibility penalty objective.
+                           sources: str | Mapping[str, str]) -> None:
+    """Add the scaled responses and the infeasibility penalty objective of the analyses.
 
-    Each id of ``spec.ids`` is read from the analysis that outputs it (kinematic ids from
-    ``kinematics``, compliance ids from ``compliance``).
+    ``sources`` names the analysis subsystem every id of ``spec.ids`` is read from: one name
+    for all, or ``{id: name}``. The penalty reads the infeasibility flag of each analysis
+    named.
     """
     units = {id_: _catalogue_units(id_) for id_ in spec.ids}
-    compliance = {i for ids in COMPLIANCE_IDS.values() for i in ids}
-    sources = {id_: ("compliance" if id_ in compliance else "kinematics") for id_ in spec.ids}
-    if set(sources.values()) - set(analyses):
-        raise ValueError(f"element of {spec.ids} needs {set(sources.values())}, "
-                         f"has {analyses}")
+    if isinstance(sources, str):
+        sources = dict.fromkeys(spec.ids, sources)
     _responses(group, spec, n, sources, units)
+    analyses = tuple(dict.fromkeys(sources[id_] for id_ in spec.ids))
     flags = tuple(f"{analysis}_infeasible" for analysis in analyses)
     pen = group.add_subsystem("objective", InfeasibilityPenaltyComp(vec_size=n, flags=flags))
     _finite_difference_if_single(group, n)
@@ -506,7 +505,9 @@ class SuspensionElementGroup(_AxleElementGroup):
             suspension=spec.suspension, vec_size=n, axle=axle))
         self.connect("assembly.hardpoints", "kinematics.hardpoints")
         _add_compliance(self, spec, n)
-        _responses_and_penalty(self, spec, n, "kinematics", "compliance")
+        kinematic = set(KINEMATIC_IDS[axle])  # the rest (compliances, wheel rate): compliance
+        _responses_and_penalty(self, spec, n, {
+            id_: "kinematics" if id_ in kinematic else "compliance" for id_ in spec.ids})
 
 
 class BushingComp(om.ExplicitComponent):
