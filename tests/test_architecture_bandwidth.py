@@ -97,7 +97,12 @@ def test_rear_architectures_compared_on_one_scale(tmp_path):
     assert set(concept["level2"]["rear"]["bushings"]) == {
         "bushing_radial_horizontal", "bushing_radial_vertical", "bushing_axial"}
     ref_metrics = concept["reference"]["component_design"]["metrics"]
-    assert ref_metrics != concept["reference"]["metrics"]
+    assert ref_metrics != concept["reference"]["vehicle_file"]["metrics"]
+    # the report's reference column is the twist-beam car, not the file's five-link car
+    assert concept["reference"]["metrics"] == ref_metrics
+    for name, value in concept["reference"]["component_responses"]["rear"].items():
+        assert concept["reference"]["variables"][name] == value
+        assert concept["reference"]["vehicle_file"]["variables"][name] != value, name
     susp = TwistBeam()
     P = susp.reference_hardpoints()[None]
     kin = susp.kinematics(P, np.array([0.0]), "rear", np.array([0.0])).values

@@ -440,7 +440,11 @@ def test_vehicle_hierarchy_end_to_end_bmw_targets(tmp_path):
     # the design moved: Eq. 5 at the (re-evaluated) final design is below the consistent
     # start (the reference components, since issue 13 the vehicle file itself: 0.0269)
     start = res["reference"]["component_design"]["objective"]
-    assert start == pytest.approx(res["reference"]["objective"], rel=1e-6)
+    assert start == res["reference"]["objective"]
+    # the vehicle file and its components bottom-up are one car (the report's reference)
+    assert start == pytest.approx(res["reference"]["vehicle_file"]["objective"], rel=1e-6)
+    for name, value in res["reference"]["vehicle_file"]["variables"].items():
+        assert res["reference"]["variables"][name] == pytest.approx(value, rel=1e-5), name
     assert res["final"]["objective"] < 0.9 * start
     assert res["model_evaluations"] > 0 and res["subproblem_solves"] == 3 * res["iterations"]
     # the final metrics are those of the component-level design

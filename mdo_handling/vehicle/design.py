@@ -611,14 +611,18 @@ def result_blocks(setup: VehicleDesignSetup, local: Mapping[str, float],
     Returns
     -------
     dict
-        ``reference`` (the vehicle file evaluated, which is also its component design
-        bottom-up when the file is consistent, and the component design's evaluation),
+        ``reference`` (the reference car bottom-up, the one every report's reference
+        column shows: the vehicle file's level-1 values with the coefficients of every
+        redesigned axle's reference components, evaluated; the same car as the file when
+        the file is consistent and names the designed suspension; ``component_design``
+        repeats its evaluation; ``vehicle_file``: the file's own variables evaluated, which
+        differ where an axle's suspension is another type than the file's),
         ``level2`` (per axle: hardpoints in mm, bushings in N/mm, the coefficients they give
         as ``responses``, the suspension type), ``final`` (the level-1 variables with the
         coefficients of the components in place, re-evaluated: metrics, attributes,
         objective) and ``units``.
     """
-    reference = setup.evaluate_vehicle(setup.reference_values)
+    file_car = setup.evaluate_vehicle(setup.reference_values)
     ref_axles = setup.reference_components
     ref_components = dict(setup.reference_values)
     for axle in setup.axles:
@@ -639,15 +643,20 @@ def result_blocks(setup: VehicleDesignSetup, local: Mapping[str, float],
     return {
         "reference": {
             "vehicle": str(setup.vehicle.file),
-            "variables": {n: setup.reference_values[n] for n in setup.free},
-            "metrics": reference["metrics"], "attributes": reference["attributes"],
-            "objective": reference["objective"],
+            "variables": {n: ref_components[n] for n in setup.free},
+            "metrics": ref_component_eval["metrics"],
+            "attributes": ref_component_eval["attributes"],
+            "objective": ref_component_eval["objective"],
             "hardpoints": {a: r["hardpoints"] for a, r in ref_axles.items()},
             "bushings": {a: r["bushings"] for a, r in ref_axles.items()},
             "component_responses": {a: r["values"] for a, r in ref_axles.items()},
             "component_design": {"metrics": ref_component_eval["metrics"],
                                  "attributes": ref_component_eval["attributes"],
                                  "objective": ref_component_eval["objective"]},
+            "vehicle_file": {"variables": {n: setup.reference_values[n] for n in setup.free},
+                             "metrics": file_car["metrics"],
+                             "attributes": file_car["attributes"],
+                             "objective": file_car["objective"]},
         },
         "level2": level2,
         "final": {"variables": {n: final_vars[n] for n in setup.free},
