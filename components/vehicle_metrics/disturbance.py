@@ -34,10 +34,11 @@ from collections.abc import Mapping
 import numpy as np
 
 from components.tire import lateral_force
+from components.vehicle_metrics import time_response
 from components.vehicle_metrics.linear_model import IX, Descriptor, reduce, steady_state
 from components.vehicle_metrics.parameters import FULL_MODEL, ModelConfig
 from components.vehicle_metrics.steady_state import steady_state_gains, steady_turn
-from components.vehicle_metrics.time_response import simulate_linear, simulate_variables
+from components.vehicle_metrics.time_response import simulate_linear, variable_extremes
 from components.vehicle_metrics.tire_axle import axle_characteristics, tire_coefficients
 
 NHTSA_THRESHOLDS = (1.04, 1.13, 1.25, 1.45)
@@ -177,6 +178,57 @@ def wheel_hop_loads(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray],
 FORCE_BLOCK_ELEMENTS = 1 << 16
 """Load-history values per block of :func:`bump_force_inputs` (512 kB per float array)."""
 
+SMALL_LOAD_FRACTION = 0.1
+"""Load changes up to this fraction of the smaller static tire load of an axle take the
+interpolating polynomial of :func:`small_load_polynomial` in :func:`bump_force_inputs`."""
+
+SMALL_LOAD_DEGREE = 10
+"""Degree of that polynomial (even: its Chebyshev nodes exclude zero)."""
+
+
+def _axle_force_change(alpha: np.ndarray, gamma: np.ndarray, coeffs: Mapping,
+                       sides: list[tuple[np.ndarray, np.ndarray]], dfz: np.ndarray
+                       ) -> np.ndarray:
+    """Return ``sum_tires Fy(alpha, max(Fz0 + dFz, 1 N)) - Fy(alpha, Fz0)`` (N), B.31."""
+    total = 0.0
+    for fz0, static in sides:
+        fz = np.maximum(fz0 + dfz, 1.0)
+        total = total + (lateral_force(alpha, fz, gamma, coeffs) - static)
+    return total
+
+
+def small_load_polynomial(alpha: np.ndarray, gamma: np.ndarray, coeffs: Mapping,
+                          sides: list[tuple[np.ndarray, np.ndarray]], half_width: np.ndarray,
+                          degree: int = SMALL_LOAD_DEGREE) -> np.ndarray:
+    """Return ``c`` ``(N, degree)`` with ``dF(dFz) ~ sum_k c[:, k - 1] s^k``, ``s = dFz / h``.
+
+    The axle's force change of :func:`_axle_force_change` on ``|dFz| <= h`` (``h`` =
+    ``half_width`` ``(N, 1)``) is ``s P(s)`` with ``P`` the polynomial of degree
+    ``degree - 1`` interpolating ``dF / s`` at the ``degree`` Chebyshev points of the
+    first kind ``s_j = cos(pi (j + 1/2) / degree)`` (``degree`` even, so none is zero and
+    ``dF(0) = 0`` exactly). B.31 is analytic in the load near a static load ``Fz0 >= 1 N``
+    (its nearest singularities are a distance of order ``Fz0`` and ``a4`` away), so on an
+    interval of ``h = 0.1 Fz0`` the interpolation error falls geometrically with the
+    degree (Trefethen, "Approximation Theory and Approximation Practice", ch. 8: like
+    ``rho^-degree`` with ``rho`` of order ``2 Fz0 / h``); it is measured against the
+    Magic Formula in ``tests/test_time_response_modal.py``.
+    """
+    if degree % 2:
+        raise ValueError(f"degree must be even (a Chebyshev node at zero), got {degree}")
+    nodes = np.cos(np.pi * (np.arange(degree) + 0.5) / degree)
+    change = _axle_force_change(alpha, gamma, coeffs, sides, half_width * nodes[None, :])
+    vandermonde = nodes[:, None] ** np.arange(degree)[None, :]
+    return np.linalg.solve(vandermonde, (change / nodes[None, :]).T).T
+
+
+def _polynomial_force_change(c: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Return ``s P(s)`` (Horner) with the coefficients of :func:`small_load_polynomial`."""
+    value = c[:, -1:] * s
+    for k in range(c.shape[1] - 2, -1, -1):
+        value += c[:, k:k + 1]
+        value *= s
+    return value
+
 
 def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping[str, np.ndarray]
                       ) -> np.ndarray:
@@ -187,11 +239,19 @@ def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping
     (static loss of cornering power, Appendix A; a wheel that leaves the ground has
     ``Fz`` = 1 N). The linear model's tire-lag equations (B.32-B.34) take it as the
     additive input of the axle's steady-state force (columns 2 and 3).
+
+    Blocks of samples where every load change of the population is within
+    :data:`SMALL_LOAD_FRACTION` of its axle's smaller static load (most of the wheel-hop
+    decay after the bump) take the interpolating polynomial of
+    :func:`small_load_polynomial` instead of B.31 itself; inside
+    :func:`~components.vehicle_metrics.time_response.reference_path` B.31 is evaluated on
+    every sample, as before issue 16.
     """
     coeffs = {k: np.real(v)[:, None] if np.ndim(v) else v
               for k, v in tire_coefficients(p).items()}
     first = next(iter(loads.values()))
     u = np.zeros((*first.shape, 4))
+    exact_everywhere = time_response.on_reference_path()
     # the Magic Formula's dozens of elementwise passes on column blocks of about
     # FORCE_BLOCK_ELEMENTS values, which stay in the processor cache (elementwise, so the
     # same values as on the whole history)
@@ -201,13 +261,16 @@ def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping
         alpha, gamma = (np.real(op[k])[:, None] for k in ("alpha", "gamma"))
         static_loads = [np.real(op[side])[:, None] for side in ("fz_in", "fz_out")]
         sides = [(fz0, lateral_force(alpha, fz0, gamma, coeffs)) for fz0 in static_loads]
+        half = SMALL_LOAD_FRACTION * np.minimum(*static_loads)
+        poly = None if exact_everywhere else small_load_polynomial(alpha, gamma, coeffs,
+                                                                   sides, half)
         for s in range(0, first.shape[1], width):
             block = loads[name][:, s:s + width]
-            total = 0.0
-            for fz0, static in sides:
-                fz = np.maximum(fz0 + block, 1.0)
-                total = total + (lateral_force(alpha, fz, gamma, coeffs) - static)
-            u[:, s:s + width, col] = total
+            if poly is not None and bool(np.all(np.abs(block) <= half)):
+                u[:, s:s + width, col] = _polynomial_force_change(poly, block / half)
+            else:
+                u[:, s:s + width, col] = _axle_force_change(alpha, gamma, coeffs, sides,
+                                                            block)
     return u
 
 
@@ -219,8 +282,13 @@ def rough_road_cornering_index(yaw_rate_change: np.ndarray, r0: np.ndarray) -> n
     yaw rate" and Table 8's reference is negative, so the index carries the sign of the
     yaw-rate excursion of larger magnitude (negative: the car loses yaw rate).
     """
-    high = yaw_rate_change.max(axis=1)
-    low = yaw_rate_change.min(axis=1)
+    return rough_road_index_from_extremes(yaw_rate_change.max(axis=1),
+                                          yaw_rate_change.min(axis=1), r0)
+
+
+def rough_road_index_from_extremes(high: np.ndarray, low: np.ndarray, r0: np.ndarray
+                                   ) -> np.ndarray:
+    """Return :func:`rough_road_cornering_index` from the yaw-rate change's extremes."""
     sign = np.where(np.abs(low) > np.abs(high), -1.0, 1.0)
     return 100.0 * sign * (high - low) / r0
 
@@ -240,8 +308,8 @@ def yaw_rate_increment_rough_road(
     t = np.arange(0.0, duration + float(np.max(L / V)) + 0.5 * dt, dt)
     loads = wheel_hop_loads(p, single_bump_profile(p, t), dt)
     u = bump_force_inputs(p, axle, loads)
-    (dr,) = simulate_variables(reduce(sys), u, dt, [("r", False)])
-    return rough_road_cornering_index(dr, np.real(p["lateral_accel"]) / V)
+    ((high, low),) = variable_extremes(reduce(sys), u, dt, [("r", False)])
+    return rough_road_index_from_extremes(high, low, np.real(p["lateral_accel"]) / V)
 
 
 def straight_line_stability_index(

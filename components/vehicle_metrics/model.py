@@ -32,7 +32,10 @@ from components.vehicle_metrics.loads import (
 from components.vehicle_metrics.parameters import FULL_MODEL, ModelConfig
 from components.vehicle_metrics.steady_state import UNDERSTEER_TERMS, steady_state_gains
 from components.vehicle_metrics.steering_system import parking_torque_share, with_steering
-from components.vehicle_metrics.time_response import overshoot_percent, step_steer
+from components.vehicle_metrics.time_response import (
+    overshoot_from_extremes,
+    step_steer_roll_extremes,
+)
 from components.vehicle_metrics.tire_axle import axle_characteristics
 
 DEG = 180.0 / np.pi
@@ -134,10 +137,10 @@ def transient_responses(
     out = transient_metrics(sys)
     duration = float(np.max(np.real(p.get("step_duration", 6.0))))
     ramp = np.real(p.get("step_ramp_time", 0.15))
-    step = step_steer(sys, ss["lateral_accel_gain"], p["lateral_accel"], ramp_time=ramp,
-                      duration=duration, dt=step_dt)
+    high, low = step_steer_roll_extremes(sys, ss["lateral_accel_gain"], p["lateral_accel"],
+                                         ramp_time=ramp, duration=duration, dt=step_dt)
     roll_final = np.real(ss["roll_gain"] * p["lateral_accel"])
-    out["roll_overshoot"] = overshoot_percent(step.roll_angle, roll_final)
+    out["roll_overshoot"] = overshoot_from_extremes(high, low, roll_final)
     out["yaw_moment_sensitivity"] = disturbance.yaw_moment_sensitivity(sys)
     out["yaw_rate_increment_rough_road"] = disturbance.yaw_rate_increment_rough_road(
         p, sys, axle, dt=bump_dt)

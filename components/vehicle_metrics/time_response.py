@@ -69,6 +69,11 @@ def reference_path() -> Iterator[None]:
         _REFERENCE_PATH.reset(token)
 
 
+def on_reference_path() -> bool:
+    """Return whether the caller runs inside :func:`reference_path`."""
+    return _REFERENCE_PATH.get()
+
+
 MODAL_CONDITION_LIMIT = 1e6
 """Largest condition number of the eigenvector matrix for which a design is simulated in
 modal coordinates; designs with a (nearly) defective ``A`` use the matrix exponential."""
@@ -156,8 +161,32 @@ BLOCK_ELEMENTS = 1 << 15
 a block's arithmetic stays in the processor cache."""
 
 
+def conjugate_modes(lam: np.ndarray, Bm: np.ndarray, out: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return the modes of a real system with one mode of each complex-conjugate pair.
+
+    For real ``A``, ``B`` and ``C`` the eigenvalues, modal inputs ``Bm`` ``(N, modes, m)``
+    and output weights ``out`` ``(N, p, modes)`` of a conjugate pair are conjugate, so the
+    pair's contribution to ``Re(out q)`` is twice that of the mode with ``Im(lam) > 0``
+    (LAPACK's ``xGEEV`` returns exact conjugate pairs for a real matrix). The modes kept
+    are those with ``Im(lam) >= 0``, with their output weights doubled for ``Im > 0``;
+    designs with fewer such modes than the population's most are padded with
+    ``lam = 0``, zero input and zero weight (a constant zero state).
+    """
+    keep = lam.imag >= 0.0
+    counts = keep.sum(axis=1)
+    width = int(counts.max()) if counts.size else 0
+    idx = np.argsort(~keep, axis=1, kind="stable")[:, :width]
+    valid = np.arange(width)[None, :] < counts[:, None]
+    lam_k = np.where(valid, np.take_along_axis(lam, idx, axis=1), 0.0)
+    bm_k = np.where(valid[:, :, None], np.take_along_axis(Bm, idx[:, :, None], axis=1), 0.0)
+    factor = np.where(valid, np.where(lam_k.imag > 0.0, 2.0, 1.0), 0.0)
+    out_k = np.take_along_axis(out, idx[:, None, :], axis=2) * factor[:, None, :]
+    return lam_k, bm_k, out_k
+
+
 def _simulate_modal_blocks(lam: np.ndarray, V: np.ndarray, B: np.ndarray, u: np.ndarray,
-                           dt: float, C: np.ndarray) -> np.ndarray:
+                           dt: float, C: np.ndarray, extremes: bool = False) -> np.ndarray:
     """The recursion of :func:`_simulate_modal` solved in closed form on blocks: ``C x``.
 
     Each mode obeys ``q[k+1] = d q[k] + f[k]`` with ``d = e^(lam h)`` and the forcing
@@ -172,74 +201,224 @@ def _simulate_modal_blocks(lam: np.ndarray, V: np.ndarray, B: np.ndarray, u: np.
     accurate as the step-by-step recursion); designs are processed in chunks of similar
     fastest mode so that a block (:data:`BLOCK_SAMPLES`, :data:`BLOCK_ELEMENTS`) stays in
     the processor cache. A design with a very fast mode gets short blocks, down to the
-    step-by-step recursion in the limit.
+    step-by-step recursion in the limit. Only one mode of each conjugate pair is carried
+    (:func:`conjugate_modes`).
+
+    ``extremes``: return the largest and the smallest value of every output over the
+    samples, ``(N, 2, p)``, instead of the histories; a design's simulation stops once
+    :func:`_tail_bound` proves that no later sample can pass them.
     """
-    active = np.flatnonzero(np.any(u != 0.0, axis=(0, 1)))
+    active = np.flatnonzero((u != 0.0).any(axis=0).any(axis=0))
     n, K = u.shape[0], u.shape[1]
-    y = np.zeros((n, K, C.shape[1]))
+    p = C.shape[1]
     if active.size == 0 or K < 2:
-        return y
+        return np.zeros((n, 2, p)) if extremes else np.zeros((n, K, p))
+    Bm = np.linalg.solve(V, B[:, :, active].astype(complex))
+    lam, Bm, out = conjugate_modes(lam, Bm, np.matmul(C.astype(complex), V))
     modes = lam.shape[1]
     phi1, phi2 = _phi_functions(lam * dt)
-    Bm = np.linalg.solve(V, B[:, :, active].astype(complex))
     g0 = ((dt * (phi1 - phi2))[:, :, None] * Bm).transpose(0, 2, 1)  # (N, m, modes)
     g1 = ((dt * phi2)[:, :, None] * Bm).transpose(0, 2, 1)
-    # Re(out q) as one real product: q viewed as (re, im) pairs against (Re out, -Im out)
-    out = np.matmul(C.astype(complex), V)  # (N, p, modes)
-    weights = np.stack([out.real, -out.imag], axis=-1).reshape(n, C.shape[1], 2 * modes)
-    weights = np.ascontiguousarray(weights.transpose(0, 2, 1))  # (N, 2 modes, p)
     ua = u[:, :, active]  # (N, K, m)
     decay = np.exp(lam * dt)
+    complement = -np.expm1(lam * dt)  # 1 - d, to full relative precision
     rate = np.max(np.abs(np.real(lam)), axis=1) * dt
     order = np.argsort(rate)  # designs of similar block length together
     per_chunk = max(1, BLOCK_ELEMENTS // (modes * BLOCK_SAMPLES))
+    y = np.zeros((n, 2, p)) if extremes else np.zeros((n, K, p))
     for start in range(0, n, per_chunk):
         rows = order[start:start + per_chunk]
         fastest = float(rate[rows].max())
         length = int(BLOCK_EXPONENT / fastest) if fastest > 0.0 else K
         length = max(1, min(K - 1, BLOCK_SAMPLES, length))
-        y[rows] = _blocks(decay[rows], g0[rows], g1[rows], weights[rows], ua[rows], length)
+        chunk = _Chunk(decay[rows], complement[rows], g0[rows], g1[rows], out[rows],
+                       ua[rows], length)
+        y[rows] = _chunk_extremes(chunk) if extremes else _chunk_histories(chunk)
     return y
 
 
-def _blocks(decay: np.ndarray, g0: np.ndarray, g1: np.ndarray, weights: np.ndarray,
-            ua: np.ndarray, length: int) -> np.ndarray:
-    """Blocks of ``length`` samples of :func:`_simulate_modal_blocks` for some designs.
+class _Chunk:
+    """The block solution of :func:`_simulate_modal_blocks` for some designs.
 
     Complex arrays are handled as interleaved (re, im) real arrays where a product is a
     matrix product: numpy's stacked real matrix products are fast, its complex ones of
-    these small sizes are not.
+    these small sizes are not. The forcing ``f[k] = u[k] g0 + u[k+1] g1`` of a block is
+    two such products.
+
+    A block whose input is constant throughout (zero before a road's bump and after it,
+    the held steering-wheel angle of a step steer) has the constant forcing ``f`` and is
+    the free response about the mode's fixed point: ``q[s + j] = q* + d^j (q[s] - q*)``,
+    ``q* = f / (1 - d)`` (the geometric sum of the recursion; ``1 - d`` from ``expm1``).
+    For zero input ``q* = 0`` and the skipped terms are exactly zero.
     """
-    n, K, modes = ua.shape[0], ua.shape[1], decay.shape[1]
-    y = np.zeros((n, K, weights.shape[2]))
-    # forcing f[k] = [u[k], u[k+1]] @ [g0; g1] as one real product into the (re, im) view
-    gains = np.concatenate([g0, g1], axis=1)  # (n, 2m, modes) complex
-    gains = np.stack([gains.real, gains.imag], axis=-1).reshape(n, gains.shape[1], 2 * modes)
-    pairs = np.concatenate([ua[:, :-1], ua[:, 1:]], axis=2)  # (n, K - 1, 2m)
-    grow = np.cumprod(np.broadcast_to(decay[:, None, :], (n, length, modes)), axis=1)  # d^j
-    shrink = 1.0 / grow
-    q = np.zeros((n, 1, modes), dtype=complex)
-    f = np.empty((n, length, modes), dtype=complex)  # (design, sample, mode)
-    # a block whose input is zero throughout (a road before and after its bump) is the
-    # free response q[s + j] = d^j q[s]: the forcing, its sum and their product are zero
-    # exactly, so skipping them gives the same bits (finite gains only)
-    sampled = np.any(ua != 0.0, axis=(0, 2)) | ~bool(np.isfinite(gains).all())
-    for s in range(0, K - 1, length):
-        m = min(length, K - 1 - s)
-        fb = f[:, :m]
-        if not sampled[s:s + m + 1].any():
-            np.multiply(q, grow[:, :m], out=fb)
-            np.matmul(fb.view(float), weights, out=y[:, s + 1:s + 1 + m])
-            q = fb[:, m - 1:m].copy()
-            continue
-        np.matmul(pairs[:, s:s + m], gains, out=fb.view(float))
-        fb *= shrink[:, :m]
+
+    def __init__(self, decay: np.ndarray, complement: np.ndarray, g0: np.ndarray,
+                 g1: np.ndarray, out: np.ndarray, ua: np.ndarray, length: int) -> None:
+        n, K, modes = ua.shape[0], ua.shape[1], decay.shape[1]
+        self.K, self.length, self.offset = K, length, 0
+        self.decay, self.complement, self.out, self.ua = decay, complement, out, ua
+        self.g0, self.g1 = g0, g1
+        # Re(out q) as one real product: q as (re, im) pairs against (Re out, -Im out)
+        weights = np.stack([out.real, -out.imag], axis=-1).reshape(n, out.shape[1], 2 * modes)
+        self.weights = np.ascontiguousarray(weights.transpose(0, 2, 1))  # (n, 2 modes, p)
+        self.gains0, self.gains1 = (np.stack([g.real, g.imag], axis=-1).reshape(
+            n, g.shape[1], 2 * modes) for g in (g0, g1))  # (n, m, 2 modes) real views
+        self.grow = np.cumprod(np.broadcast_to(decay[:, None, :], (n, length, modes)),
+                               axis=1)  # d^j
+        self.shrink = 1.0 / self.grow
+        self.finite = bool(np.isfinite(self.gains0).all() and np.isfinite(self.gains1).all())
+        # per sample of the chunk (reduced over the designs first: contiguous and fast):
+        # u[k+1] != u[k] somewhere, and u[k] != 0 somewhere
+        steps = (ua[:, 1:] != ua[:, :-1]).any(axis=0).any(axis=1)
+        # the pair (u[k], u[k+1]) differs from the pair before it (pair 0 always "differs")
+        self.changed = np.ones(K - 1, dtype=bool)
+        self.changed[1:] = steps[:-1] | steps[1:] | (not self.finite)
+        nonzero = (ua != 0.0).any(axis=0).any(axis=1)  # (K,)
+        self.zero_pair = ~(nonzero[:-1] | nonzero[1:])
+        # a fixed point needs 1 - d != 0 wherever the forcing is not zero
+        forced = (g0 != 0.0).any(axis=1) | (g1 != 0.0).any(axis=1)  # (n, modes)
+        self.fixed_ok = self.finite and bool(np.all((complement != 0.0) | ~forced))
+
+    def take(self, rows: np.ndarray, sample: int) -> None:
+        """Keep only the designs ``rows`` (of the current ones) from ``sample`` on."""
+        for name in ("decay", "complement", "out", "g0", "g1", "weights", "gains0",
+                     "gains1", "grow", "shrink"):
+            setattr(self, name, getattr(self, name)[rows])
+        self.ua = self.ua[rows, sample - self.offset:]
+        self.offset = sample
+
+    def inputs(self, start: int, stop: int) -> np.ndarray:
+        """Return the inputs ``u[start:stop]`` of the current designs."""
+        return self.ua[:, start - self.offset:stop - self.offset]
+
+    def fixed_point(self, level: np.ndarray) -> np.ndarray:
+        """Return ``q* = f / (1 - d)`` ``(n, 1, modes)`` of a held input ``(n, 1, m)``."""
+        n, modes = self.decay.shape
+        force = np.empty((n, 1, modes), dtype=complex)
+        np.matmul(level, self.gains0 + self.gains1, out=force.view(float))
+        den = self.complement[:, None, :]
+        return np.divide(force, den, out=np.zeros_like(force), where=den != 0.0)
+
+    def advance(self, q: np.ndarray, s: int, m: int, fb: np.ndarray) -> np.ndarray:
+        """Return the modal states at samples ``s + 1 .. s + m`` in ``fb`` from ``q[s]``."""
+        fb = fb[:, :m]
+        grow = self.grow[:, :m]
+        if not self.changed[s + 1:s + m].any() and (
+                (self.zero_pair[s] and self.finite) or self.fixed_ok):
+            if self.zero_pair[s]:
+                return np.multiply(q, grow, out=fb)
+            fixed = self.fixed_point(self.inputs(s, s + 1))
+            np.multiply(q - fixed, grow, out=fb)
+            fb += fixed
+            return fb
+        view = fb.view(float)
+        np.matmul(self.inputs(s, s + m), self.gains0, out=view)
+        view += np.matmul(self.inputs(s + 1, s + m + 1), self.gains1)
+        fb *= self.shrink[:, :m]
         np.cumsum(fb, axis=1, out=fb)
         fb += q
-        fb *= grow[:, :m]
-        np.matmul(fb.view(float), weights, out=y[:, s + 1:s + 1 + m])
+        fb *= grow
+        return fb
+
+
+def _chunk_histories(c: _Chunk) -> np.ndarray:
+    """Return the output histories ``(n, K, p)`` of a chunk's designs."""
+    n, modes = c.decay.shape
+    y = np.zeros((n, c.K, c.weights.shape[2]))
+    q = np.zeros((n, 1, modes), dtype=complex)
+    f = np.empty((n, c.length, modes), dtype=complex)  # (design, sample, mode)
+    for s in range(0, c.K - 1, c.length):
+        m = min(c.length, c.K - 1 - s)
+        fb = c.advance(q, s, m, f)
+        np.matmul(fb.view(float), c.weights, out=y[:, s + 1:s + 1 + m])
         q = fb[:, m - 1:m].copy()
     return y
+
+
+TAIL_MARGIN = 1e-9
+"""Relative margin of :func:`_tail_bound` against round-off in the extremes' test."""
+
+
+def _tail_bound(c: _Chunk, q: np.ndarray, deviation: np.ndarray, fixed_end: np.ndarray
+                ) -> np.ndarray:
+    """Return ``b`` ``(n, p)`` with ``|y[k] - y*| <= b`` for every later sample ``k``.
+
+    ``q`` is the modal state at a sample ``e``. ``y* = Re(out q*)`` at the fixed point
+    ``q*`` (``fixed_end``) of the last input ``u[K-1]``. Each mode's distance to ``q*``
+    obeys the recursion with the forcing of the input deviation ``u - u[K-1]``, so for a
+    stable mode (``|d| < 1``) ``|q[k] - q*| <= |q[e] - q*| + F / (1 - |d|)`` with
+    ``F = sum_a (|g0_a| + |g1_a|) max_(i >= e) |u_a[i] - u_a[K-1]|`` (``deviation``,
+    ``(n, m)``); ``b = sum_j |out_j| (...)``. Infinite for a design with an unstable or
+    undamped mode.
+    """
+    forcing = np.einsum("nam,na->nm", np.abs(c.g0) + np.abs(c.g1), deviation)
+    radius = np.abs(c.decay)
+    used = np.abs(c.out).max(axis=1) > 0.0  # padded modes have zero weight
+    stable = radius < 1.0
+    per_mode = np.abs(q[:, 0] - fixed_end[:, 0]) + np.divide(
+        forcing, 1.0 - radius, out=np.zeros_like(forcing), where=stable)
+    bound = np.einsum("npm,nm->np", np.abs(c.out), np.where(used, per_mode, 0.0))
+    return np.where(np.all(stable | ~used, axis=1)[:, None], bound, np.inf)
+
+
+def _deviation_after_blocks(ua: np.ndarray, length: int) -> np.ndarray:
+    """Return ``D`` ``(n, blocks, m)``: ``D[:, b] = max_(i >= (b + 1) L) |u[i] - u[K-1]|``.
+
+    The largest input deviation from the last input after the end of every block of
+    ``length`` samples (block ``b`` ends at sample ``(b + 1) L``).
+    """
+    n, K, m = ua.shape
+    blocks = -(-(K - 1) // length)
+    padded = np.zeros((n, (blocks + 1) * length))
+    per_block = np.empty((n, blocks, m))
+    for a in range(m):  # one input at a time: reductions along contiguous samples
+        np.abs(ua[:, :, a] - ua[:, -1:, a], out=padded[:, :K])
+        per_block[:, :, a] = padded[:, length:].reshape(n, blocks, length).max(axis=2)
+    return np.maximum.accumulate(per_block[:, ::-1], axis=1)[:, ::-1]
+
+
+def _chunk_extremes(c: _Chunk) -> np.ndarray:
+    """Return ``(n, 2, p)``: each output's largest and smallest value over the samples.
+
+    The histories of :func:`_chunk_histories` (from rest, so ``y[0] = 0`` counts), reduced
+    block by block. After each block a design whose outputs are all settled, i.e.
+    ``y* + b <= max`` and ``y* - b >= min`` with the bound ``b`` of :func:`_tail_bound`
+    (times ``1 +`` :data:`TAIL_MARGIN`), is dropped: no later sample can change its
+    extremes, which are those of the whole history.
+    """
+    n, modes = c.decay.shape
+    p = c.weights.shape[2]
+    result = np.zeros((n, 2, p))
+    high, low = np.zeros((n, p)), np.zeros((n, p))
+    live = np.arange(n)
+    last = c.ua[:, -1:]  # (n, 1, m)
+    fixed_end = c.fixed_point(last)
+    star = np.einsum("npm,nm->np", c.out, fixed_end[:, 0]).real
+    deviation = _deviation_after_blocks(c.ua, c.length)
+    q = np.zeros((n, 1, modes), dtype=complex)
+    f = np.empty((n, c.length, modes), dtype=complex)
+    for block, s in enumerate(range(0, c.K - 1, c.length)):
+        m = min(c.length, c.K - 1 - s)
+        fb = c.advance(q, s, m, f[:live.size])
+        yb = np.matmul(fb.view(float), c.weights)  # (live, m, p)
+        np.maximum(high, yb.max(axis=1), out=high)
+        np.minimum(low, yb.min(axis=1), out=low)
+        q = fb[:, m - 1:m].copy()
+        if s + m >= c.K - 1:
+            break
+        bound = _tail_bound(c, q, deviation[:, block], fixed_end) * (1.0 + TAIL_MARGIN)
+        settled = np.all((star + bound <= high) & (star - bound >= low), axis=1)
+        if settled.any():
+            result[live[settled], 0], result[live[settled], 1] = high[settled], low[settled]
+            keep = ~settled
+            live = live[keep]
+            if live.size == 0:
+                return result
+            c.take(keep, s + m)
+            q, high, low = q[keep], high[keep], low[keep]
+            fixed_end, star, deviation = fixed_end[keep], star[keep], deviation[keep]
+    result[live, 0], result[live, 1] = high, low
+    return result
 
 
 def balancing_scale(A: np.ndarray, sweeps: int = 40) -> np.ndarray:
@@ -278,8 +457,13 @@ def balancing_scale(A: np.ndarray, sweeps: int = 40) -> np.ndarray:
     return s
 
 
+def _history_extremes(y: np.ndarray) -> np.ndarray:
+    """Return ``(N, 2, p)``: the largest and smallest value of histories ``(N, K, p)``."""
+    return np.stack([y.max(axis=1), y.min(axis=1)], axis=1)
+
+
 def simulate_linear(A: np.ndarray, B: np.ndarray, u: np.ndarray, dt: float,
-                    C: np.ndarray | None = None) -> np.ndarray:
+                    C: np.ndarray | None = None, extremes: bool = False) -> np.ndarray:
     """Return the output histories ``C x`` ``(N, K, p)`` of ``x' = A x + B u`` from rest.
 
     Inputs ``u`` ``(N, K, m)`` are linear between the samples (first-order hold, exact);
@@ -290,12 +474,16 @@ def simulate_linear(A: np.ndarray, B: np.ndarray, u: np.ndarray, dt: float,
     the matrix exponential of :func:`discretize`; both are the same exact recursion.
     The modal solution is :func:`_simulate_modal_blocks` (balancing by
     :func:`balancing_scale`), or one step per sample inside :func:`reference_path`.
+
+    ``extremes``: return ``(N, 2, p)``, each output's largest and smallest value over the
+    samples (``y[0] = 0`` included), instead of the histories; the block solution then
+    stops each design once the rest of its history provably cannot pass them.
     """
     A, B, u = np.real(A), np.real(B), np.real(u)
     if C is None:
         C = np.broadcast_to(np.eye(A.shape[1]), A.shape)
     C = np.real(C)
-    y = np.zeros((*u.shape[:2], C.shape[1]))
+    y = np.zeros((u.shape[0], 2, C.shape[1]) if extremes else (*u.shape[:2], C.shape[1]))
     reference = _REFERENCE_PATH.get()
     # diagonal similarity scaling x = D x_b (forces in N beside angles in rad), so that the
     # eigenvector condition number measures the modes, not the units
@@ -310,13 +498,21 @@ def simulate_linear(A: np.ndarray, B: np.ndarray, u: np.ndarray, dt: float,
     with np.errstate(all="ignore"):
         cond = np.linalg.cond(V)
     modal = np.isfinite(cond) & (cond < MODAL_CONDITION_LIMIT)
-    solve = _simulate_modal if reference else _simulate_modal_blocks
+
+    def solve(rows: np.ndarray | slice) -> np.ndarray:
+        if reference:
+            out = _simulate_modal(lam[rows], V[rows], B[rows], u[rows], dt, C[rows])
+            return _history_extremes(out) if extremes else out
+        return _simulate_modal_blocks(lam[rows], V[rows], B[rows], u[rows], dt, C[rows],
+                                      extremes)
+
     if modal.all():
-        return solve(lam, V, B, u, dt, C)
+        return solve(slice(None))
     if modal.any():
-        y[modal] = solve(lam[modal], V[modal], B[modal], u[modal], dt, C[modal])
+        y[modal] = solve(modal)
     if (~modal).any():
-        y[~modal] = _simulate_stepping(A[~modal], B[~modal], u[~modal], dt, C[~modal])
+        out = _simulate_stepping(A[~modal], B[~modal], u[~modal], dt, C[~modal])
+        y[~modal] = _history_extremes(out) if extremes else out
     return y
 
 
@@ -345,7 +541,25 @@ def simulate_variables(ss: StateSpace, u: np.ndarray, dt: float,
     rows = [output_rows(ss, name, rate) for name, rate in names]
     C = np.stack([c for c, _ in rows], axis=1)
     y = simulate_linear(ss.A, ss.B, u, dt, C)
-    return [y[:, :, i] + np.einsum("nkj,nj->nk", u, d) for i, (_, d) in enumerate(rows)]
+    return [y[:, :, i] + np.einsum("nkj,nj->nk", u, d) if np.any(d != 0.0) else y[:, :, i]
+            for i, (_, d) in enumerate(rows)]
+
+
+def variable_extremes(ss: StateSpace, u: np.ndarray, dt: float,
+                      names: list[tuple[str, bool]]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Return ``(largest, smallest)`` ``(N,)`` over the samples of model variables from rest.
+
+    The values of :func:`simulate_variables`' histories, without forming them
+    (``simulate_linear(..., extremes=True)``) where no variable depends on the input
+    directly; otherwise from the histories.
+    """
+    rows = [output_rows(ss, name, rate) for name, rate in names]
+    if any(np.any(d != 0.0) for _, d in rows):
+        return [(h.max(axis=1), h.min(axis=1))
+                for h in simulate_variables(ss, u, dt, names)]
+    C = np.stack([c for c, _ in rows], axis=1)
+    y = simulate_linear(ss.A, ss.B, u, dt, C, extremes=True)
+    return [(y[:, 0, i], y[:, 1, i]) for i in range(len(rows))]
 
 
 def variable(ss: StateSpace, x: np.ndarray, u: np.ndarray, name: str,
@@ -376,6 +590,25 @@ class StepSteer:
     sideslip: np.ndarray
 
 
+def step_steer_input(sys: Descriptor, lateral_accel_gain: np.ndarray,
+                     target_accel: np.ndarray, ramp_time: float | np.ndarray = 0.15,
+                     duration: float = 6.0, dt: float = 0.005
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """Return the time grid ``(K,)`` and the inputs ``u`` ``(N, K, m)`` of a step steer.
+
+    The steering-wheel angle (input 0) ramps from zero to ``theta_0 = a_y0 / G_ay`` in
+    ``ramp_time`` and is held; the other inputs are zero. Parameters as :func:`step_steer`.
+    """
+    t = np.arange(0.0, duration + 0.5 * dt, dt)
+    theta0 = np.real(np.asarray(target_accel) / lateral_accel_gain)
+    n = sys.A.shape[0]
+    ramp_n = np.broadcast_to(np.real(np.asarray(ramp_time, float)), (n,))
+    ramp = np.clip(t[None, :] / ramp_n[:, None], 0.0, 1.0)
+    u = np.zeros((n, t.size, sys.B.shape[2]))
+    u[:, :, 0] = theta0[:, None] * ramp
+    return t, u
+
+
 def step_steer(
     sys: Descriptor,
     lateral_accel_gain: np.ndarray,
@@ -400,13 +633,7 @@ def step_steer(
         Simulated time and sample time, s (one time grid for the population).
     """
     ss = reduce(sys)
-    t = np.arange(0.0, duration + 0.5 * dt, dt)
-    theta0 = np.real(np.asarray(target_accel) / lateral_accel_gain)
-    n = sys.A.shape[0]
-    ramp_n = np.broadcast_to(np.real(np.asarray(ramp_time, float)), (n,))
-    ramp = np.clip(t[None, :] / ramp_n[:, None], 0.0, 1.0)
-    u = np.zeros((n, t.size, sys.B.shape[2]))
-    u[:, :, 0] = theta0[:, None] * ramp
+    t, u = step_steer_input(sys, lateral_accel_gain, target_accel, ramp_time, duration, dt)
     r, beta_rate, phi, beta = simulate_variables(
         ss, u, dt, [("r", False), ("beta", True), ("phi", False), ("beta", False)])
     V = np.real(sys.speed)[:, None]
@@ -416,7 +643,38 @@ def step_steer(
     )
 
 
+def step_steer_roll_extremes(
+    sys: Descriptor,
+    lateral_accel_gain: np.ndarray,
+    target_accel: np.ndarray,
+    ramp_time: float | np.ndarray = 0.15,
+    duration: float = 6.0,
+    dt: float = 0.005,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return the largest and smallest roll angle (rad, ``(N,)``) of the step steer.
+
+    The values of :func:`step_steer`'s ``roll_angle`` history without forming it
+    (:func:`variable_extremes`: one output, and each design's simulation stops once its
+    roll has settled within a bound that cannot pass them). Inside
+    :func:`reference_path`, :func:`step_steer` itself (all four histories, as before
+    issue 16). Parameters as :func:`step_steer`.
+    """
+    if _REFERENCE_PATH.get():
+        phi = step_steer(sys, lateral_accel_gain, target_accel, ramp_time, duration,
+                         dt).roll_angle
+        return phi.max(axis=1), phi.min(axis=1)
+    _, u = step_steer_input(sys, lateral_accel_gain, target_accel, ramp_time, duration, dt)
+    ((high, low),) = variable_extremes(reduce(sys), u, dt, [("phi", False)])
+    return high, low
+
+
+def overshoot_from_extremes(high: np.ndarray, low: np.ndarray, final: np.ndarray
+                            ) -> np.ndarray:
+    """Return ``100 (peak / final - 1)``, the peak the extreme on the final value's side."""
+    peak = np.where(final >= 0.0, high, low)
+    return 100.0 * (peak / final - 1.0)
+
+
 def overshoot_percent(history: np.ndarray, final: np.ndarray) -> np.ndarray:
     """Return ``100 (peak / final - 1)`` of histories ``(N, K)`` with final values ``(N,)``."""
-    peak = np.where(final >= 0.0, history.max(axis=1), history.min(axis=1))
-    return 100.0 * (peak / final - 1.0)
+    return overshoot_from_extremes(history.max(axis=1), history.min(axis=1), final)
