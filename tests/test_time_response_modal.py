@@ -73,9 +73,10 @@ def test_modal_and_exponential_paths_agree_on_the_vehicle(monkeypatch):
 
 @pytest.mark.parametrize("box", ["optimization", "doe"])
 def test_block_solution_equals_the_stepping_reference_over_table_22(box):
-    """Every output of the vehicle model, blocks vs step-by-step (issue 16): the shipped
-    vehicle and a Latin hypercube of every design variable over Table 22's bounds
-    (``optimization``) or Table 25's DOE range (``doe``)."""
+    """Every output of the vehicle model, the default path vs the reference (issue 16: time
+    stepping, every history formed, B.31 on every sample): the shipped vehicle and a
+    Latin hypercube of every design variable over Table 22's bounds (``optimization``) or
+    Table 25's DOE range (``doe``)."""
     from scipy.stats import qmc
 
     from components.vehicle_metrics.model import evaluate
@@ -98,3 +99,148 @@ def test_block_solution_equals_the_stepping_reference_over_table_22(box):
     assert np.isfinite(blocks["roll_overshoot"][0])  # the shipped vehicle is feasible
     for key, value in stepped.items():
         np.testing.assert_allclose(blocks[key], value, rtol=1e-9, atol=1e-12, err_msg=key)
+
+
+def _random_stable_population(n: int, states: int, inputs: int, seed: int):
+    """Real stable systems with lightly and strongly damped modes (x' = A x + B u)."""
+    rng = np.random.default_rng(seed)
+    A = np.zeros((n, states, states))
+    for i in range(n):
+        q, _ = np.linalg.qr(rng.normal(size=(states, states)))
+        blocks = np.zeros((states, states))
+        for j in range(0, states - 1, 2):  # damped oscillators, 0.5-8 Hz
+            w, zeta = 2 * np.pi * rng.uniform(0.5, 8.0), rng.uniform(0.05, 0.9)
+            blocks[j:j + 2, j:j + 2] = [[-zeta * w, w], [-w, -zeta * w]]
+        if states % 2:
+            blocks[-1, -1] = -rng.uniform(1.0, 30.0)
+        A[i] = q @ blocks @ q.T
+    B = rng.normal(size=(n, states, inputs))
+    C = rng.normal(size=(n, 2, states))
+    return A, B, C
+
+
+def test_extremes_equal_the_histories_and_stop_early():
+    """`simulate_linear(..., extremes=True)` returns the largest and smallest output of the
+    histories (issue 16), also for inputs held at a non-zero level (the step steer)."""
+    A, B, C = _random_stable_population(30, 5, 2, seed=4)
+    dt = 0.005
+    t = np.arange(0.0, 8.0 + 0.5 * dt, dt)
+    u = np.zeros((30, t.size, 2))
+    u[:, :, 0] = np.clip(t / 0.15, 0.0, 1.0)  # ramp and hold
+    u[:, :, 1] = np.where(t < 0.4, np.sin(2 * np.pi * 3.0 * t), 0.0)  # a pulse
+    history = tr.simulate_linear(A, B, u, dt, C)
+    ext = tr.simulate_linear(A, B, u, dt, C, extremes=True)
+    np.testing.assert_allclose(ext[:, 0], history.max(axis=1), rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(ext[:, 1], history.min(axis=1), rtol=1e-12, atol=1e-14)
+    # the first 3 s with the input held beyond them: the same extremes, or nan where the
+    # bound has not settled them within those samples
+    short = int(3.0 / dt) + 1
+    held = tr.simulate_linear(A, B, u[:, :short], dt, C, extremes=True, beyond="held")
+    settled = np.isfinite(held[:, 0, 0])
+    assert settled.sum() >= 20  # most designs settle within 3 s
+    np.testing.assert_allclose(held[settled], ext[settled], rtol=1e-12, atol=1e-14)
+
+
+def test_extremes_with_bounded_inputs_beyond_the_samples():
+    """`beyond` as an input bound: the extremes of the continued history where settled."""
+    A, B, C = _random_stable_population(30, 4, 1, seed=5)
+    dt = 0.002
+    t = np.arange(0.0, 6.0 + 0.5 * dt, dt)
+    u = (np.sin(2 * np.pi * 5.0 * t) * np.exp(-4.0 * t))[None, :, None].repeat(30, axis=0)
+    full = tr.simulate_linear(A, B, u, dt, C)
+    short = int(2.0 / dt) + 1
+    beyond = np.abs(u[:, short:]).max(axis=1)  # (n, 1): a true bound on the rest
+    ext = tr.simulate_linear(A, B, u[:, :short], dt, C, extremes=True, beyond=beyond)
+    settled = np.isfinite(ext[:, 0, 0])
+    assert settled.sum() >= 15
+    np.testing.assert_allclose(ext[settled, 0], full[settled].max(axis=1), rtol=1e-12,
+                               atol=1e-14)
+    np.testing.assert_allclose(ext[settled, 1], full[settled].min(axis=1), rtol=1e-12,
+                               atol=1e-14)
+    # an input bound too large to settle anything: nan throughout, never a wrong value
+    loose = tr.simulate_linear(A, B, u[:, :short], dt, C, extremes=True,
+                               beyond=np.full((30, 1), 1e6))
+    assert np.isnan(loose).all()
+
+
+def _lhs_population(seed: int = 3, count: int = 24, box: str = "optimization"):
+    from scipy.stats import qmc
+
+    from components.vehicle_metrics.parameters import ALL_INPUTS
+    from mdo_handling.population import bounds, model_inputs
+    from mdo_handling.variables import DESIGN_VARIABLES
+    from mdo_handling.vehicle import load_vehicle
+
+    root = Path(tr.__file__).resolve().parents[2]
+    base = load_vehicle(root / "studies/vehicles/rwd_coupe_reference.yaml").model_inputs()
+    names = [k for k, v in DESIGN_VARIABLES.items() if k in ALL_INPUTS and v.lower is not None]
+    lim = bounds(names, box)
+    X = lim[:, 0] + qmc.LatinHypercube(d=len(names), rng=seed).random(count) * (
+        lim[:, 1] - lim[:, 0])
+    return model_inputs(base, names, X)
+
+
+def _bump_scenario(p, dt=5e-4, duration=1.5):
+    from components.vehicle_metrics import disturbance as dist
+    from components.vehicle_metrics.model import _population
+    from components.vehicle_metrics.parameters import FULL_MODEL
+    from components.vehicle_metrics.tire_axle import axle_characteristics
+
+    p = _population(p)
+    axle = axle_characteristics(p, FULL_MODEL)
+    L, V = np.real(p["wheelbase"]), np.real(p["speed"])
+    t = np.arange(0.0, duration + float(np.max(L / V)) + 0.5 * dt, dt)
+    return dist, p, axle, t, dt
+
+
+def test_small_load_polynomial_equals_b31_on_the_bump_histories():
+    """The single bump's force changes through the interpolating polynomial equal B.31
+    evaluated on every sample (the reference path) to round-off, over Table 22's box."""
+    dist, p, axle, t, dt = _bump_scenario(_lhs_population(count=60))
+    loads = dist.wheel_hop_loads(p, dist.single_bump_profile(p, t), dt)
+    fast = dist.bump_force_inputs(p, axle, loads)
+    with tr.reference_path():
+        exact = dist.bump_force_inputs(p, axle, loads)
+    peak = np.abs(exact).max(axis=1)[:, 2:]
+    assert np.all(peak > 10.0)  # newtons: the bump does load the tires
+    err = np.abs(fast - exact).max(axis=1)[:, 2:]
+    assert np.all(err <= 1e-12 * peak)
+    share = np.mean(np.abs(loads["rear"]) <= dist.SMALL_LOAD_FRACTION * np.minimum(
+        np.real(axle["op"]["rear"]["fz_in"]), np.real(axle["op"]["rear"]["fz_out"]))[:, None])
+    assert share > 0.8  # most of the passage is in the polynomial's interval
+
+
+def test_tail_bounds_of_the_bump_hold_on_the_whole_passage():
+    """Wheel loads and axle forces after a cut stay within the bounds computed at it."""
+    dist, p, axle, t, dt = _bump_scenario(_lhs_population(count=40, seed=7))
+    road = dist.single_bump_profile(p, t)
+    loads = dist.wheel_hop_loads(p, road, dt)
+    cut = int(np.searchsorted(t, 0.6)) + 1
+    short_road = {k: v[:, :cut] for k, v in road.items()}
+    short_loads, bounds = dist.wheel_hop_loads_and_tail(p, short_road, dt)
+    models = dist.axle_force_models(p, axle)
+    u = dist.bump_force_inputs(p, axle, loads, models)
+    force_bound = dist.bump_force_bound(models, bounds)
+    for col, name in ((2, "front"), (3, "rear")):
+        np.testing.assert_allclose(short_loads[name], loads[name][:, :cut], rtol=1e-12,
+                                   atol=1e-9)
+        after = np.abs(loads[name][:, cut:]).max(axis=1)
+        assert np.all(np.isfinite(bounds[name]))
+        assert np.all(after <= bounds[name] * (1 + 1e-9))
+        assert np.all(np.abs(u[:, cut:, col]).max(axis=1) <= force_bound[:, col])
+        assert np.all(force_bound[:, col] < 0.2 * np.abs(u[:, :cut, col]).max(axis=1))
+
+
+def test_default_path_equals_the_reference_on_the_front_drive_vehicle():
+    """The second shipped vehicle (front drive, other suspensions) through both paths."""
+    from components.vehicle_metrics.model import evaluate
+    from mdo_handling.vehicle import load_vehicle
+
+    root = Path(tr.__file__).resolve().parents[2]
+    p = load_vehicle(root / "studies/vehicles/fwd_compact_reference.yaml").model_inputs()
+    fast = evaluate(p)
+    with tr.reference_path():
+        stepped = evaluate(p)
+    assert fast["infeasible"][0] == 0.0
+    for key, value in stepped.items():
+        np.testing.assert_allclose(fast[key], value, rtol=1e-9, atol=1e-12, err_msg=key)

@@ -30,12 +30,19 @@ Scenarios (Appendix A; speed ``p["speed"]``, 80 km/h):
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from components.tire import lateral_force
 from components.vehicle_metrics import time_response
-from components.vehicle_metrics.linear_model import IX, Descriptor, reduce, steady_state
+from components.vehicle_metrics.linear_model import (
+    IX,
+    Descriptor,
+    StateSpace,
+    reduce,
+    steady_state,
+)
 from components.vehicle_metrics.parameters import FULL_MODEL, ModelConfig
 from components.vehicle_metrics.steady_state import steady_state_gains, steady_turn
 from components.vehicle_metrics.time_response import simulate_linear, variable_extremes
@@ -142,17 +149,10 @@ def single_bump_profile(p: Mapping[str, np.ndarray], t: np.ndarray) -> dict[str,
     return out
 
 
-def wheel_hop_loads(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray],
-                    dt: float) -> dict[str, np.ndarray]:
-    """Return the tire load change (N) of a front and a rear wheel, ``(N, K)``.
-
-    One-mass wheel-hop model per wheel (Gillespie, "Fundamentals of Vehicle Dynamics",
-    ch. 5; body fixed): ``m_u z'' + c z' + (k_w + k_t) z = k_t w`` with the unsprung mass
-    of one wheel, the wheel rate and damper at the wheel and the tire's radial stiffness;
-    load change ``k_t (w - z)``. Front and rear are simulated as one batch of ``2N``
-    (:func:`~components.vehicle_metrics.time_response.simulate_linear`, exact for the
-    sampled road).
-    """
+def _wheel_hop_system(p: Mapping[str, np.ndarray]
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return ``A`` ``(2N, 2, 2)``, ``B`` ``(2N, 2, 1)`` and ``k_t`` ``(2N,)`` of the
+    wheel-hop model of :func:`wheel_hop_loads` (front wheels, then rear; state ``z, z'``)."""
     def both(key: str) -> np.ndarray:
         return np.real(np.concatenate([p[f"{key}_front"], p[f"{key}_rear"]]))
 
@@ -166,13 +166,55 @@ def wheel_hop_loads(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray],
     A[:, 1, 1] = -cw / mu
     B = np.zeros((n, 2, 1))
     B[:, 1, 0] = kt / mu
-    C = np.zeros((n, 1, 2))
+    return A, B, kt
+
+
+def wheel_hop_loads(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray],
+                    dt: float) -> dict[str, np.ndarray]:
+    """Return the tire load change (N) of a front and a rear wheel, ``(N, K)``.
+
+    One-mass wheel-hop model per wheel (Gillespie, "Fundamentals of Vehicle Dynamics",
+    ch. 5; body fixed): ``m_u z'' + c z' + (k_w + k_t) z = k_t w`` with the unsprung mass
+    of one wheel, the wheel rate and damper at the wheel and the tire's radial stiffness;
+    load change ``k_t (w - z)``. Front and rear are simulated as one batch of ``2N``
+    (:func:`~components.vehicle_metrics.time_response.simulate_linear`, exact for the
+    sampled road).
+    """
+    A, B, kt = _wheel_hop_system(p)
+    C = np.zeros((A.shape[0], 1, 2))
     C[:, 0, 0] = 1.0
     w = np.concatenate([road["front"], road["rear"]])
     z = simulate_linear(A, B, w[:, :, None], dt, C)[:, :, 0]
     load = kt[:, None] * (w - z)
-    half = n // 2
+    half = A.shape[0] // 2
     return {"front": load[:half], "rear": load[half:]}
+
+
+def wheel_hop_loads_and_tail(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray],
+                             dt: float) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Return :func:`wheel_hop_loads` and a bound ``(N,)`` per axle on the load change
+    at every time after the last sample, for a road that is flat from the last sample on.
+
+    After the strip the wheel is a free response ``x' = A x`` from its last state ``x``;
+    with ``A = V diag(lam) V^-1`` and ``q = V^-1 x``, ``|z(t)| <= sum_j |V_0j| |q_j|``
+    while no mode grows (``Re lam <= 0``), and the load change is ``-k_t z``. Infinite
+    for a wheel with a growing mode or a nearly defective ``A``.
+    """
+    A, B, kt = _wheel_hop_system(p)
+    C = np.broadcast_to(np.eye(2), A.shape)
+    w = np.concatenate([road["front"], road["rear"]])
+    x = simulate_linear(A, B, w[:, :, None], dt, C)
+    load = kt[:, None] * (w - x[:, :, 0])
+    lam, V = np.linalg.eig(A)
+    with np.errstate(all="ignore"):
+        q = np.linalg.solve(V, x[:, -1, :, None].astype(complex))[:, :, 0]
+        bound = kt * np.sum(np.abs(V[:, 0, :]) * np.abs(q), axis=1)
+        ok = (np.all(lam.real <= 0.0, axis=1) & (np.linalg.cond(V) < 1e6)
+              & (w[:, -1] == 0.0))
+    bound = np.where(ok & np.isfinite(bound), bound, np.inf)
+    half = A.shape[0] // 2
+    return ({"front": load[:half], "rear": load[half:]},
+            {"front": bound[:half], "rear": bound[half:]})
 
 
 FORCE_BLOCK_ELEMENTS = 1 << 16
@@ -230,8 +272,44 @@ def _polynomial_force_change(c: np.ndarray, s: np.ndarray) -> np.ndarray:
     return value
 
 
-def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping[str, np.ndarray]
-                      ) -> np.ndarray:
+@dataclass
+class AxleForceModel:
+    """B.31's force change of one axle's two tires as a function of the load change.
+
+    ``alpha``, ``gamma`` (deg) and the static loads of ``sides`` (``(Fz0, Fy(Fz0))`` per
+    tire) are the steady turn's (``axle["op"]``), columns ``(N, 1)``; ``half_width`` and
+    ``poly`` the interval and coefficients of :func:`small_load_polynomial` (None inside
+    :func:`~components.vehicle_metrics.time_response.reference_path`).
+    """
+
+    alpha: np.ndarray
+    gamma: np.ndarray
+    coeffs: Mapping
+    sides: list[tuple[np.ndarray, np.ndarray]]
+    half_width: np.ndarray
+    poly: np.ndarray | None
+
+
+def axle_force_models(p: Mapping[str, np.ndarray], axle: Mapping) -> dict[str, AxleForceModel]:
+    """Return the :class:`AxleForceModel` of the front and the rear axle."""
+    coeffs = {k: np.real(v)[:, None] if np.ndim(v) else v
+              for k, v in tire_coefficients(p).items()}
+    exact_everywhere = time_response.on_reference_path()
+    models = {}
+    for name in ("front", "rear"):
+        op = axle["op"][name]
+        alpha, gamma = (np.real(op[k])[:, None] for k in ("alpha", "gamma"))
+        static_loads = [np.real(op[side])[:, None] for side in ("fz_in", "fz_out")]
+        sides = [(fz0, lateral_force(alpha, fz0, gamma, coeffs)) for fz0 in static_loads]
+        half = SMALL_LOAD_FRACTION * np.minimum(*static_loads)
+        poly = None if exact_everywhere else small_load_polynomial(alpha, gamma, coeffs,
+                                                                   sides, half)
+        models[name] = AxleForceModel(alpha, gamma, coeffs, sides, half, poly)
+    return models
+
+
+def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping[str, np.ndarray],
+                      models: Mapping[str, AxleForceModel] | None = None) -> np.ndarray:
     """Return the axle-force disturbances ``u`` (N, K, 4) of the wheel-load changes.
 
     Each tire's steady force at its operating slip angle and camber (``axle["op"]``)
@@ -245,33 +323,57 @@ def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping
     decay after the bump) take the interpolating polynomial of
     :func:`small_load_polynomial` instead of B.31 itself; inside
     :func:`~components.vehicle_metrics.time_response.reference_path` B.31 is evaluated on
-    every sample, as before issue 16.
+    every sample, as before issue 16. ``models``: :func:`axle_force_models` (computed
+    when not given).
     """
-    coeffs = {k: np.real(v)[:, None] if np.ndim(v) else v
-              for k, v in tire_coefficients(p).items()}
+    models = axle_force_models(p, axle) if models is None else models
     first = next(iter(loads.values()))
     u = np.zeros((*first.shape, 4))
-    exact_everywhere = time_response.on_reference_path()
     # the Magic Formula's dozens of elementwise passes on column blocks of about
     # FORCE_BLOCK_ELEMENTS values, which stay in the processor cache (elementwise, so the
     # same values as on the whole history)
     width = max(1, FORCE_BLOCK_ELEMENTS // max(1, first.shape[0]))
     for col, name in ((2, "front"), (3, "rear")):
-        op = axle["op"][name]
-        alpha, gamma = (np.real(op[k])[:, None] for k in ("alpha", "gamma"))
-        static_loads = [np.real(op[side])[:, None] for side in ("fz_in", "fz_out")]
-        sides = [(fz0, lateral_force(alpha, fz0, gamma, coeffs)) for fz0 in static_loads]
-        half = SMALL_LOAD_FRACTION * np.minimum(*static_loads)
-        poly = None if exact_everywhere else small_load_polynomial(alpha, gamma, coeffs,
-                                                                   sides, half)
+        mdl = models[name]
         for s in range(0, first.shape[1], width):
             block = loads[name][:, s:s + width]
-            if poly is not None and bool(np.all(np.abs(block) <= half)):
-                u[:, s:s + width, col] = _polynomial_force_change(poly, block / half)
+            if mdl.poly is not None and bool(np.all(np.abs(block) <= mdl.half_width)):
+                u[:, s:s + width, col] = _polynomial_force_change(mdl.poly,
+                                                                  block / mdl.half_width)
             else:
-                u[:, s:s + width, col] = _axle_force_change(alpha, gamma, coeffs, sides,
-                                                            block)
+                u[:, s:s + width, col] = _axle_force_change(mdl.alpha, mdl.gamma, mdl.coeffs,
+                                                            mdl.sides, block)
     return u
+
+
+FORCE_BOUND_MARGIN = 1e-6
+"""Relative margin of :func:`bump_force_bound` (the interpolating polynomial and B.31
+differ by about 1e-15 of the force change on Table 22's box, see
+``tests/test_time_response_modal.py``)."""
+
+
+def bump_force_bound(models: Mapping[str, AxleForceModel], load_bounds: Mapping[str, np.ndarray]
+                     ) -> np.ndarray:
+    """Return ``(N, 4)``: bounds on ``|u|`` of :func:`bump_force_inputs` for load changes
+    ``|dFz| <= load_bounds[axle]`` (columns 2, 3; the others zero).
+
+    Within the polynomial's interval, ``|s P(s)| <= sum_k |c_k| r^k`` with ``r = |dFz| / h
+    <= 1``, widened by :data:`FORCE_BOUND_MARGIN` of ``sum_k |c_k|`` for B.31 itself;
+    infinite beyond the interval (or without the polynomial).
+    """
+    n = next(iter(load_bounds.values())).shape[0]
+    out = np.zeros((n, 4))
+    for col, name in ((2, "front"), (3, "rear")):
+        mdl = models[name]
+        if mdl.poly is None:
+            out[:, col] = np.inf
+            continue
+        r = load_bounds[name] / mdl.half_width[:, 0]
+        size = np.abs(mdl.poly)
+        value = np.sum(size * r[:, None] ** np.arange(1, size.shape[1] + 1), axis=1)
+        bound = value + FORCE_BOUND_MARGIN * size.sum(axis=1)
+        out[:, col] = np.where(r <= 1.0, bound, np.inf)
+    return out
 
 
 def rough_road_cornering_index(yaw_rate_change: np.ndarray, r0: np.ndarray) -> np.ndarray:
@@ -293,6 +395,45 @@ def rough_road_index_from_extremes(high: np.ndarray, low: np.ndarray, r0: np.nda
     return 100.0 * sign * (high - low) / r0
 
 
+BUMP_FIRST_HORIZON = 0.4
+"""Seconds after the last rear wheel leaves the strip that :func:`yaw_rate_increment_rough_road`
+simulates first; a design whose yaw-rate extremes are not settled by then is simulated
+over the whole passage."""
+
+
+def _bump_yaw_extremes(p: Mapping[str, np.ndarray], ss: StateSpace, axle: Mapping,
+                       t: np.ndarray, dt: float, continued: bool
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """Return the largest and smallest yaw-rate change over the single bump on ``t``.
+
+    ``continued``: the passage goes on after ``t`` on a flat road; the extremes are then
+    those of the whole passage, proven by the tail bounds (wheel loads, forces, yaw
+    rate), and ``nan`` for a design they do not settle.
+    """
+    road = single_bump_profile(p, t)
+    models = axle_force_models(p, axle)
+    if continued:
+        loads, load_bounds = wheel_hop_loads_and_tail(p, road, dt)
+        beyond = bump_force_bound(models, load_bounds)
+    else:
+        loads, beyond = wheel_hop_loads(p, road, dt), None
+    u = bump_force_inputs(p, axle, loads, models)
+    ((high, low),) = variable_extremes(ss, u, dt, [("r", False)], beyond=beyond)
+    return high, low
+
+
+def _take_rows(p: Mapping[str, np.ndarray], ss: StateSpace, axle: Mapping, rows: np.ndarray
+               ) -> tuple[dict, StateSpace, dict]:
+    """Return the inputs of :func:`_bump_yaw_extremes` for the designs ``rows`` only."""
+    n = ss.A.shape[0]
+    sub_p = {k: v[rows] if np.ndim(v) and np.shape(v)[0] == n else v for k, v in p.items()}
+    sub_ss = replace(ss, A=ss.A[rows], B=ss.B[rows], P=ss.P[rows], Q=ss.Q[rows])
+    sub_axle = {"op": {name: {k: np.asarray(axle["op"][name][k])[rows]
+                              for k in ("alpha", "gamma", "fz_in", "fz_out")}
+                       for name in ("front", "rear")}}
+    return sub_p, sub_ss, sub_axle
+
+
 def yaw_rate_increment_rough_road(
     p: Mapping[str, np.ndarray], sys: Descriptor, axle: Mapping,
     duration: float = 1.5, dt: float = 5e-4,
@@ -302,13 +443,28 @@ def yaw_rate_increment_rough_road(
     Scenario (:func:`single_bump_profile`) -> wheel loads (:func:`wheel_hop_loads`) ->
     axle-force inputs (:func:`bump_force_inputs`) -> the linear model's yaw-rate response
     -> :func:`rough_road_cornering_index`; each step can be replaced independently.
+
+    The passage is ``duration + max(L / V)`` long. It is first simulated up to
+    :data:`BUMP_FIRST_HORIZON` after the rear wheels leave the strip, with bounds on
+    the rest (:func:`wheel_hop_loads_and_tail`, :func:`bump_force_bound`, and the yaw
+    rate's of ``simulate_linear(..., beyond=...)``); only designs whose extremes these do
+    not settle are simulated over the whole passage. The extremes are those of the whole
+    passage either way (inside ``reference_path``: always the whole passage).
     """
     V = np.real(p["speed"])
     L = np.real(p["wheelbase"])
     t = np.arange(0.0, duration + float(np.max(L / V)) + 0.5 * dt, dt)
-    loads = wheel_hop_loads(p, single_bump_profile(p, t), dt)
-    u = bump_force_inputs(p, axle, loads)
-    ((high, low),) = variable_extremes(reduce(sys), u, dt, [("r", False)])
+    ss = reduce(sys)
+    leave = float(np.max((L + np.real(p["bump_length"])) / V))
+    first = int(np.searchsorted(t, leave + BUMP_FIRST_HORIZON)) + 1
+    if time_response.on_reference_path() or first >= t.size:
+        high, low = _bump_yaw_extremes(p, ss, axle, t, dt, continued=False)
+    else:
+        high, low = _bump_yaw_extremes(p, ss, axle, t[:first], dt, continued=True)
+        again = np.flatnonzero(np.isnan(high))
+        if again.size:
+            high[again], low[again] = _bump_yaw_extremes(
+                *_take_rows(p, ss, axle, again), t, dt, continued=False)
     return rough_road_index_from_extremes(high, low, np.real(p["lateral_accel"]) / V)
 
 

@@ -28,7 +28,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.linalg import expm, matrix_balance
@@ -186,7 +186,8 @@ def conjugate_modes(lam: np.ndarray, Bm: np.ndarray, out: np.ndarray
 
 
 def _simulate_modal_blocks(lam: np.ndarray, V: np.ndarray, B: np.ndarray, u: np.ndarray,
-                           dt: float, C: np.ndarray, extremes: bool = False) -> np.ndarray:
+                           dt: float, C: np.ndarray, extremes: bool = False,
+                           beyond: np.ndarray | str | None = None) -> np.ndarray:
     """The recursion of :func:`_simulate_modal` solved in closed form on blocks: ``C x``.
 
     Each mode obeys ``q[k+1] = d q[k] + f[k]`` with ``d = e^(lam h)`` and the forcing
@@ -206,9 +207,16 @@ def _simulate_modal_blocks(lam: np.ndarray, V: np.ndarray, B: np.ndarray, u: np.
 
     ``extremes``: return the largest and the smallest value of every output over the
     samples, ``(N, 2, p)``, instead of the histories; a design's simulation stops once
-    :func:`_tail_bound` proves that no later sample can pass them.
+    :func:`_tail_bound` proves that no later sample can pass them. ``beyond``: the
+    history goes on after the last sample, with the last input held (``"held"``) or with
+    inputs ``|u_a| <= beyond_a`` (``(N, m)``); the extremes are then those of the whole
+    continued history, and ``nan`` for a design whose extremes the bound does not settle
+    within the samples given.
     """
-    active = np.flatnonzero((u != 0.0).any(axis=0).any(axis=0))
+    used = (u != 0.0).any(axis=0).any(axis=0)
+    if isinstance(beyond, np.ndarray):
+        used |= (beyond > 0.0).any(axis=0)
+    active = np.flatnonzero(used)
     n, K = u.shape[0], u.shape[1]
     p = C.shape[1]
     if active.size == 0 or K < 2:
@@ -233,7 +241,11 @@ def _simulate_modal_blocks(lam: np.ndarray, V: np.ndarray, B: np.ndarray, u: np.
         length = max(1, min(K - 1, BLOCK_SAMPLES, length))
         chunk = _Chunk(decay[rows], complement[rows], g0[rows], g1[rows], out[rows],
                        ua[rows], length)
-        y[rows] = _chunk_extremes(chunk) if extremes else _chunk_histories(chunk)
+        if not extremes:
+            y[rows] = _chunk_histories(chunk)
+        else:
+            y[rows] = _chunk_extremes(chunk, beyond[rows][:, active]
+                                      if isinstance(beyond, np.ndarray) else beyond)
     return y
 
 
@@ -361,23 +373,24 @@ def _tail_bound(c: _Chunk, q: np.ndarray, deviation: np.ndarray, fixed_end: np.n
     return np.where(np.all(stable | ~used, axis=1)[:, None], bound, np.inf)
 
 
-def _deviation_after_blocks(ua: np.ndarray, length: int) -> np.ndarray:
-    """Return ``D`` ``(n, blocks, m)``: ``D[:, b] = max_(i >= (b + 1) L) |u[i] - u[K-1]|``.
+def _deviation_after_blocks(du: np.ndarray, length: int) -> np.ndarray:
+    """Return ``D`` ``(n, blocks, m)``: ``D[:, b] = max_(i >= (b + 1) L) |du[i]|``.
 
-    The largest input deviation from the last input after the end of every block of
-    ``length`` samples (block ``b`` ends at sample ``(b + 1) L``).
+    The largest input deviation ``du`` ``(n, K, m)`` (from the input the bound is taken
+    about) after the end of every block of ``length`` samples (block ``b`` ends at sample
+    ``(b + 1) L``).
     """
-    n, K, m = ua.shape
+    n, K, m = du.shape
     blocks = -(-(K - 1) // length)
     padded = np.zeros((n, (blocks + 1) * length))
     per_block = np.empty((n, blocks, m))
     for a in range(m):  # one input at a time: reductions along contiguous samples
-        np.abs(ua[:, :, a] - ua[:, -1:, a], out=padded[:, :K])
+        np.abs(du[:, :, a], out=padded[:, :K])
         per_block[:, :, a] = padded[:, length:].reshape(n, blocks, length).max(axis=2)
     return np.maximum.accumulate(per_block[:, ::-1], axis=1)[:, ::-1]
 
 
-def _chunk_extremes(c: _Chunk) -> np.ndarray:
+def _chunk_extremes(c: _Chunk, beyond: np.ndarray | str | None = None) -> np.ndarray:
     """Return ``(n, 2, p)``: each output's largest and smallest value over the samples.
 
     The histories of :func:`_chunk_histories` (from rest, so ``y[0] = 0`` counts), reduced
@@ -385,16 +398,25 @@ def _chunk_extremes(c: _Chunk) -> np.ndarray:
     ``y* + b <= max`` and ``y* - b >= min`` with the bound ``b`` of :func:`_tail_bound`
     (times ``1 +`` :data:`TAIL_MARGIN`), is dropped: no later sample can change its
     extremes, which are those of the whole history.
+
+    ``beyond``: the history continues after the last sample, either with the last input
+    held (``"held"``; the bound as without ``beyond``) or with inputs
+    ``|u_a| <= beyond_a`` (``(n, m)``; the bound is then taken about the zero input's
+    fixed point, ``y* = 0``, and includes those inputs); a design not settled at the
+    last sample gets ``nan``.
     """
     n, modes = c.decay.shape
     p = c.weights.shape[2]
     result = np.zeros((n, 2, p))
     high, low = np.zeros((n, p)), np.zeros((n, p))
     live = np.arange(n)
-    last = c.ua[:, -1:]  # (n, 1, m)
+    bounded = isinstance(beyond, np.ndarray)
+    last = np.zeros_like(c.ua[:, -1:]) if bounded else c.ua[:, -1:]  # (n, 1, m)
     fixed_end = c.fixed_point(last)
     star = np.einsum("npm,nm->np", c.out, fixed_end[:, 0]).real
-    deviation = _deviation_after_blocks(c.ua, c.length)
+    deviation = _deviation_after_blocks(c.ua - last, c.length)
+    if bounded:
+        deviation = np.maximum(deviation, beyond[:, None, :])
     q = np.zeros((n, 1, modes), dtype=complex)
     f = np.empty((n, c.length, modes), dtype=complex)
     for block, s in enumerate(range(0, c.K - 1, c.length)):
@@ -404,7 +426,8 @@ def _chunk_extremes(c: _Chunk) -> np.ndarray:
         np.maximum(high, yb.max(axis=1), out=high)
         np.minimum(low, yb.min(axis=1), out=low)
         q = fb[:, m - 1:m].copy()
-        if s + m >= c.K - 1:
+        final = s + m >= c.K - 1
+        if final and beyond is None:
             break
         bound = _tail_bound(c, q, deviation[:, block], fixed_end) * (1.0 + TAIL_MARGIN)
         settled = np.all((star + bound <= high) & (star - bound >= low), axis=1)
@@ -414,10 +437,17 @@ def _chunk_extremes(c: _Chunk) -> np.ndarray:
             live = live[keep]
             if live.size == 0:
                 return result
+            if final:
+                break
             c.take(keep, s + m)
             q, high, low = q[keep], high[keep], low[keep]
             fixed_end, star, deviation = fixed_end[keep], star[keep], deviation[keep]
-    result[live, 0], result[live, 1] = high, low
+        elif final:
+            break
+    if beyond is None:
+        result[live, 0], result[live, 1] = high, low
+    else:
+        result[live] = np.nan
     return result
 
 
@@ -463,7 +493,8 @@ def _history_extremes(y: np.ndarray) -> np.ndarray:
 
 
 def simulate_linear(A: np.ndarray, B: np.ndarray, u: np.ndarray, dt: float,
-                    C: np.ndarray | None = None, extremes: bool = False) -> np.ndarray:
+                    C: np.ndarray | None = None, extremes: bool = False,
+                    beyond: np.ndarray | str | None = None) -> np.ndarray:
     """Return the output histories ``C x`` ``(N, K, p)`` of ``x' = A x + B u`` from rest.
 
     Inputs ``u`` ``(N, K, m)`` are linear between the samples (first-order hold, exact);
@@ -478,6 +509,10 @@ def simulate_linear(A: np.ndarray, B: np.ndarray, u: np.ndarray, dt: float,
     ``extremes``: return ``(N, 2, p)``, each output's largest and smallest value over the
     samples (``y[0] = 0`` included), instead of the histories; the block solution then
     stops each design once the rest of its history provably cannot pass them.
+    ``beyond`` (with ``extremes``): the history continues after the last sample, with
+    the last input held (``"held"``) or with ``|u_a| <= beyond_a`` (``(N, m)``); a
+    design whose extremes are not settled within the samples (or that is not solved in
+    modal form) gets ``nan``.
     """
     A, B, u = np.real(A), np.real(B), np.real(u)
     if C is None:
@@ -502,17 +537,23 @@ def simulate_linear(A: np.ndarray, B: np.ndarray, u: np.ndarray, dt: float,
     def solve(rows: np.ndarray | slice) -> np.ndarray:
         if reference:
             out = _simulate_modal(lam[rows], V[rows], B[rows], u[rows], dt, C[rows])
+            if extremes and beyond is not None:
+                return np.full((out.shape[0], 2, out.shape[2]), np.nan)
             return _history_extremes(out) if extremes else out
         return _simulate_modal_blocks(lam[rows], V[rows], B[rows], u[rows], dt, C[rows],
-                                      extremes)
+                                      extremes, beyond[rows] if isinstance(beyond, np.ndarray)
+                                      else beyond)
 
     if modal.all():
         return solve(slice(None))
     if modal.any():
         y[modal] = solve(modal)
     if (~modal).any():
-        out = _simulate_stepping(A[~modal], B[~modal], u[~modal], dt, C[~modal])
-        y[~modal] = _history_extremes(out) if extremes else out
+        if extremes and beyond is not None:
+            y[~modal] = np.nan  # no tail bound without the modal form
+        else:
+            out = _simulate_stepping(A[~modal], B[~modal], u[~modal], dt, C[~modal])
+            y[~modal] = _history_extremes(out) if extremes else out
     return y
 
 
@@ -546,19 +587,24 @@ def simulate_variables(ss: StateSpace, u: np.ndarray, dt: float,
 
 
 def variable_extremes(ss: StateSpace, u: np.ndarray, dt: float,
-                      names: list[tuple[str, bool]]) -> list[tuple[np.ndarray, np.ndarray]]:
+                      names: list[tuple[str, bool]], beyond: np.ndarray | str | None = None
+                      ) -> list[tuple[np.ndarray, np.ndarray]]:
     """Return ``(largest, smallest)`` ``(N,)`` over the samples of model variables from rest.
 
     The values of :func:`simulate_variables`' histories, without forming them
     (``simulate_linear(..., extremes=True)``) where no variable depends on the input
-    directly; otherwise from the histories.
+    directly; otherwise from the histories. ``beyond``: as in :func:`simulate_linear`
+    (``nan`` where not settled; with a direct input dependence, ``nan`` throughout).
     """
     rows = [output_rows(ss, name, rate) for name, rate in names]
     if any(np.any(d != 0.0) for _, d in rows):
+        if beyond is not None:
+            nan = np.full(u.shape[0], np.nan)
+            return [(nan, nan.copy()) for _ in rows]
         return [(h.max(axis=1), h.min(axis=1))
                 for h in simulate_variables(ss, u, dt, names)]
     C = np.stack([c for c, _ in rows], axis=1)
-    y = simulate_linear(ss.A, ss.B, u, dt, C, extremes=True)
+    y = simulate_linear(ss.A, ss.B, u, dt, C, extremes=True, beyond=beyond)
     return [(y[:, 0, i], y[:, 1, i]) for i in range(len(rows))]
 
 
@@ -643,6 +689,11 @@ def step_steer(
     )
 
 
+STEP_FIRST_HORIZON = 2.5
+"""Seconds of a step steer that :func:`step_steer_roll_extremes` simulates first; designs
+whose roll extremes are not settled by then are simulated for the whole duration."""
+
+
 def step_steer_roll_extremes(
     sys: Descriptor,
     lateral_accel_gain: np.ndarray,
@@ -655,16 +706,28 @@ def step_steer_roll_extremes(
 
     The values of :func:`step_steer`'s ``roll_angle`` history without forming it
     (:func:`variable_extremes`: one output, and each design's simulation stops once its
-    roll has settled within a bound that cannot pass them). Inside
-    :func:`reference_path`, :func:`step_steer` itself (all four histories, as before
-    issue 16). Parameters as :func:`step_steer`.
+    roll has settled within a bound that cannot pass them). The first
+    :data:`STEP_FIRST_HORIZON` seconds are simulated with the steering-wheel angle held
+    beyond them (``beyond="held"``), then the whole duration for the designs not
+    settled. Inside :func:`reference_path`, :func:`step_steer` itself (all four
+    histories, as before issue 16). Parameters as :func:`step_steer`.
     """
     if _REFERENCE_PATH.get():
         phi = step_steer(sys, lateral_accel_gain, target_accel, ramp_time, duration,
                          dt).roll_angle
         return phi.max(axis=1), phi.min(axis=1)
+    ss = reduce(sys)
     _, u = step_steer_input(sys, lateral_accel_gain, target_accel, ramp_time, duration, dt)
-    ((high, low),) = variable_extremes(reduce(sys), u, dt, [("phi", False)])
+    ramp_end = float(np.max(np.real(np.asarray(ramp_time, float))))
+    first = round(max(STEP_FIRST_HORIZON, ramp_end) / dt) + 2
+    if first >= u.shape[1]:
+        ((high, low),) = variable_extremes(ss, u, dt, [("phi", False)])
+        return high, low
+    ((high, low),) = variable_extremes(ss, u[:, :first], dt, [("phi", False)], beyond="held")
+    again = np.flatnonzero(np.isnan(high))
+    if again.size:
+        sub = replace(ss, A=ss.A[again], B=ss.B[again], P=ss.P[again], Q=ss.Q[again])
+        ((high[again], low[again]),) = variable_extremes(sub, u[again], dt, [("phi", False)])
     return high, low
 
 
