@@ -30,7 +30,7 @@ Scenarios (Appendix A; speed ``p["speed"]``, 80 km/h):
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -40,7 +40,7 @@ from components.vehicle_metrics.linear_model import (
     IX,
     Descriptor,
     StateSpace,
-    reduce,
+    reduced,
     steady_state,
 )
 from components.vehicle_metrics.parameters import FULL_MODEL, ModelConfig
@@ -197,20 +197,20 @@ def wheel_hop_loads_and_tail(p: Mapping[str, np.ndarray], road: Mapping[str, np.
 
     After the strip the wheel is a free response ``x' = A x`` from its last state ``x``;
     with ``A = V diag(lam) V^-1`` and ``q = V^-1 x``, ``|z(t)| <= sum_j |V_0j| |q_j|``
-    while no mode grows (``Re lam <= 0``), and the load change is ``-k_t z``. Infinite
-    for a wheel with a growing mode or a nearly defective ``A``.
+    while no mode grows (``Re lam <= 0``), and the load change is ``-k_t z`` (``V`` of
+    the balanced decomposition the simulation uses). Infinite for a wheel with a growing
+    mode or a nearly defective ``A``.
     """
     A, B, kt = _wheel_hop_system(p)
     C = np.broadcast_to(np.eye(2), A.shape)
     w = np.concatenate([road["front"], road["rear"]])
-    x = simulate_linear(A, B, w[:, :, None], dt, C)
+    modes = time_response.balanced_modes(A)  # A = S V diag(lam) V^-1 S^-1
+    x = simulate_linear(A, B, w[:, :, None], dt, C, modes=modes)
     load = kt[:, None] * (w - x[:, :, 0])
-    lam, V = np.linalg.eig(A)
     with np.errstate(all="ignore"):
-        q = np.linalg.solve(V, x[:, -1, :, None].astype(complex))[:, :, 0]
-        bound = kt * np.sum(np.abs(V[:, 0, :]) * np.abs(q), axis=1)
-        ok = (np.all(lam.real <= 0.0, axis=1) & (np.linalg.cond(V) < 1e6)
-              & (w[:, -1] == 0.0))
+        q = np.linalg.solve(modes.V, (x[:, -1] / modes.scale)[:, :, None].astype(complex))
+        bound = kt * modes.scale[:, 0] * np.sum(np.abs(modes.V[:, 0, :] * q[:, :, 0]), axis=1)
+    ok = modes.modal & np.all(modes.lam.real <= 0.0, axis=1) & (w[:, -1] == 0.0)
     bound = np.where(ok & np.isfinite(bound), bound, np.inf)
     half = A.shape[0] // 2
     return ({"front": load[:half], "rear": load[half:]},
@@ -427,7 +427,7 @@ def _take_rows(p: Mapping[str, np.ndarray], ss: StateSpace, axle: Mapping, rows:
     """Return the inputs of :func:`_bump_yaw_extremes` for the designs ``rows`` only."""
     n = ss.A.shape[0]
     sub_p = {k: v[rows] if np.ndim(v) and np.shape(v)[0] == n else v for k, v in p.items()}
-    sub_ss = replace(ss, A=ss.A[rows], B=ss.B[rows], P=ss.P[rows], Q=ss.Q[rows])
+    sub_ss = ss.take(rows)
     sub_axle = {"op": {name: {k: np.asarray(axle["op"][name][k])[rows]
                               for k in ("alpha", "gamma", "fz_in", "fz_out")}
                        for name in ("front", "rear")}}
@@ -454,7 +454,7 @@ def yaw_rate_increment_rough_road(
     V = np.real(p["speed"])
     L = np.real(p["wheelbase"])
     t = np.arange(0.0, duration + float(np.max(L / V)) + 0.5 * dt, dt)
-    ss = reduce(sys)
+    ss = reduced(sys)
     leave = float(np.max((L + np.real(p["bump_length"])) / V))
     first = int(np.searchsorted(t, leave + BUMP_FIRST_HORIZON)) + 1
     if time_response.on_reference_path() or first >= t.size:

@@ -24,9 +24,10 @@ from components.vehicle_metrics.linear_model import (
     Descriptor,
     frequency_response,
     lateral_acceleration,
-    reduce,
+    reduced,
     steering_torque,
 )
+from components.vehicle_metrics.time_response import state_space_modes
 
 _MODAL_CONDITION_LIMIT = 1e8
 """Largest eigenvector-matrix condition number for which the modal form is used."""
@@ -37,17 +38,20 @@ def modal_form(sys: Descriptor) -> tuple[np.ndarray, np.ndarray, np.ndarray] | N
 
     The partial-fraction form of the reduced state space's response to the steering-wheel
     angle (eigen-decomposition ``A = V diag(lambda) V^-1``, ``R = (P V) * (V^-1 B)``,
-    ``D = Q``), for every design: evaluating it at K frequencies costs O(N K n) instead of
+    ``D = Q``; the balanced decomposition of
+    :func:`~components.vehicle_metrics.time_response.state_space_modes`, shared with the
+    time responses), for every design: evaluating it at K frequencies costs O(N K n) instead of
     N K linear solves. ``None`` when an eigenvector matrix is ill-conditioned (a nearly
     defective system), in which case the descriptor system is solved directly.
     """
-    ss = reduce(sys)
-    A, B, P, Q = (np.real(v) for v in (ss.A, ss.B, ss.P, ss.Q))
-    lam, V = np.linalg.eig(A)
-    if not np.all(np.linalg.cond(V) < _MODAL_CONDITION_LIMIT):
+    ss = reduced(sys)
+    B, P, Q = (np.real(v) for v in (ss.B, ss.P, ss.Q))
+    modes = state_space_modes(ss)  # balanced: A = S A_b S^-1, so V = S V_b
+    if not np.all(modes.cond < _MODAL_CONDITION_LIMIT):
         return None
-    b = np.linalg.solve(V, B[:, :, :1].astype(complex))[..., 0]
-    residues = np.matmul(P.astype(complex), V) * b[:, None, :]
+    lam, Vb, s = modes.lam, modes.V, modes.scale
+    b = np.linalg.solve(Vb, (B[:, :, :1] / s[:, :, None]).astype(complex))[..., 0]
+    residues = np.matmul(P.astype(complex), s[:, :, None] * Vb) * b[:, None, :]
     return lam, residues, Q[:, :, 0].astype(complex)
 
 
@@ -69,11 +73,12 @@ def _variables(sys: Descriptor, w: np.ndarray, names: tuple[str, ...] | None = N
         return frequency_response(sys, w, slice(0, 1))[..., 0]
     lam, residues, direct = sys.modal
     poles = 1.0 / (1j * w[:, :, None] - lam[:, None, :])
+    # the modal sums as stacked matrix products (N, K, modes) @ (N, modes, variables)
     if names is None:
-        return np.einsum("nvi,nki->nkv", residues, poles) + direct[:, None, :]
+        return np.matmul(poles, residues.transpose(0, 2, 1)) + direct[:, None, :]
     rows = [IX[n] for n in names]
     Z = np.zeros((*poles.shape[:2], residues.shape[1]), dtype=complex)
-    Z[..., rows] = (np.einsum("nvi,nki->nkv", residues[:, rows], poles)
+    Z[..., rows] = (np.matmul(poles, residues[:, rows].transpose(0, 2, 1))
                     + direct[:, None, rows])
     return Z
 

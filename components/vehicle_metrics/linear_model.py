@@ -120,6 +120,8 @@ class Descriptor:
     :mod:`~components.vehicle_metrics.steering_system`)."""
     modal: tuple | None = None
     """Cache of :func:`components.vehicle_metrics.frequency.modal_form` (set on first use)."""
+    reduced: StateSpace | None = None
+    """Cache of :func:`reduce` (set on first use by :func:`reduced`)."""
 
     @property
     def dynamic(self) -> np.ndarray:
@@ -318,6 +320,13 @@ class StateSpace:
     P: np.ndarray
     Q: np.ndarray
     dynamic: np.ndarray
+    modes: tuple | None = None
+    """Cache of :func:`components.vehicle_metrics.time_response.state_space_modes`."""
+
+    def take(self, rows: np.ndarray) -> StateSpace:
+        """Return the state space of the designs ``rows`` (without the cache)."""
+        return StateSpace(self.A[rows], self.B[rows], self.P[rows], self.Q[rows],
+                          self.dynamic)
 
 
 def reduce(sys: Descriptor) -> StateSpace:
@@ -345,6 +354,8 @@ def reduce(sys: Descriptor) -> StateSpace:
     return StateSpace(Ax, Bx, P, Q, dyn)
 
 
-def max_real_eigenvalue(ss: StateSpace) -> np.ndarray:
-    """Return the largest real part of the reduced system's eigenvalues, 1/s."""
-    return np.linalg.eigvals(np.real(ss.A)).real.max(axis=-1)
+def reduced(sys: Descriptor) -> StateSpace:
+    """Return :func:`reduce` of ``sys``, computed once per descriptor (cached on it)."""
+    if sys.reduced is None:
+        sys.reduced = reduce(sys)
+    return sys.reduced

@@ -22,7 +22,7 @@ from components.steering import (
 from components.units import STANDARD_GRAVITY as G
 from components.vehicle_metrics import disturbance, feasibility
 from components.vehicle_metrics.frequency import transient_metrics
-from components.vehicle_metrics.linear_model import descriptor, max_real_eigenvalue, reduce
+from components.vehicle_metrics.linear_model import descriptor, reduced
 from components.vehicle_metrics.loads import (
     cornering_wheel_loads,
     roll_axis_arm,
@@ -34,6 +34,7 @@ from components.vehicle_metrics.steady_state import UNDERSTEER_TERMS, steady_sta
 from components.vehicle_metrics.steering_system import parking_torque_share, with_steering
 from components.vehicle_metrics.time_response import (
     overshoot_from_extremes,
+    state_space_modes,
     step_steer_roll_extremes,
 )
 from components.vehicle_metrics.tire_axle import axle_characteristics
@@ -144,7 +145,7 @@ def transient_responses(
     out["yaw_moment_sensitivity"] = disturbance.yaw_moment_sensitivity(sys)
     out["yaw_rate_increment_rough_road"] = disturbance.yaw_rate_increment_rough_road(
         p, sys, axle, dt=bump_dt)
-    out["max_real_eigenvalue"] = max_real_eigenvalue(reduce(sys))
+    out["max_real_eigenvalue"] = state_space_modes(reduced(sys)).lam.real.max(axis=-1)
     return out
 
 

@@ -28,12 +28,12 @@ from __future__ import annotations
 import contextlib
 import contextvars
 from collections.abc import Iterator
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm, matrix_balance
 
-from components.vehicle_metrics.linear_model import IX, Descriptor, StateSpace, reduce
+from components.vehicle_metrics.linear_model import IX, Descriptor, StateSpace, reduced
 
 
 def discretize(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, ...]:
@@ -492,19 +492,73 @@ def _history_extremes(y: np.ndarray) -> np.ndarray:
     return np.stack([y.max(axis=1), y.min(axis=1)], axis=1)
 
 
+@dataclass
+class Modes:
+    """The balanced eigen-decomposition of a population's ``A`` (:func:`balanced_modes`).
+
+    ``A_b = diag(s)^-1 A diag(s)`` (``scale`` ``(N, n)``), ``A_b = V diag(lam) V^-1``;
+    ``modal`` marks the designs whose ``V`` has a condition number ``cond`` below
+    :data:`MODAL_CONDITION_LIMIT`. ``reference``: balanced as inside
+    :func:`reference_path` (``scipy.linalg.matrix_balance``).
+    """
+
+    scale: np.ndarray
+    balanced: np.ndarray
+    lam: np.ndarray
+    V: np.ndarray
+    cond: np.ndarray
+    reference: bool
+
+    @property
+    def modal(self) -> np.ndarray:
+        """Designs solved in modal coordinates (the others by the matrix exponential)."""
+        return np.isfinite(self.cond) & (self.cond < MODAL_CONDITION_LIMIT)
+
+
+def balanced_modes(A: np.ndarray) -> Modes:
+    """Return the :class:`Modes` of ``A`` ``(N, n, n)``.
+
+    A diagonal similarity scaling ``x = diag(s) x_b`` (forces in N beside angles in rad)
+    first, so that the eigenvector condition number measures the modes, not the units:
+    :func:`balancing_scale`, or ``scipy.linalg.matrix_balance`` design by design inside
+    :func:`reference_path`.
+    """
+    A = np.real(A)
+    reference = _REFERENCE_PATH.get()
+    if reference:
+        s = np.stack([matrix_balance(a, permute=False, separate=True)[1][0] for a in A])
+    else:
+        s = balancing_scale(A)
+    balanced = A / s[:, :, None] * s[:, None, :]
+    lam, V = np.linalg.eig(balanced)
+    with np.errstate(all="ignore"):
+        cond = np.linalg.cond(V)
+    return Modes(s, balanced, lam, V, cond, reference)
+
+
+def state_space_modes(ss: StateSpace) -> Modes:
+    """Return :func:`balanced_modes` of ``ss.A``, computed once per state space and path
+    (cached on ``ss``: the step steer, the single bump, the frequency responses and the
+    stability check of one evaluation share it)."""
+    if ss.modes is None or ss.modes.reference != _REFERENCE_PATH.get():
+        ss.modes = balanced_modes(ss.A)
+    return ss.modes
+
+
 def simulate_linear(A: np.ndarray, B: np.ndarray, u: np.ndarray, dt: float,
                     C: np.ndarray | None = None, extremes: bool = False,
-                    beyond: np.ndarray | str | None = None) -> np.ndarray:
+                    beyond: np.ndarray | str | None = None,
+                    modes: Modes | None = None) -> np.ndarray:
     """Return the output histories ``C x`` ``(N, K, p)`` of ``x' = A x + B u`` from rest.
 
     Inputs ``u`` ``(N, K, m)`` are linear between the samples (first-order hold, exact);
     ``C`` ``(N, p, n)`` selects the outputs (default: the whole state). After a diagonal
-    balancing of ``A`` (``scipy.linalg.matrix_balance``), designs whose balanced matrix
-    has a well-conditioned eigenvector matrix (condition number below
-    :data:`MODAL_CONDITION_LIMIT`) are solved in modal coordinates, the others through
-    the matrix exponential of :func:`discretize`; both are the same exact recursion.
-    The modal solution is :func:`_simulate_modal_blocks` (balancing by
-    :func:`balancing_scale`), or one step per sample inside :func:`reference_path`.
+    balancing of ``A`` (:func:`balanced_modes`; ``modes`` when already computed),
+    designs whose balanced matrix has a well-conditioned eigenvector matrix (condition
+    number below :data:`MODAL_CONDITION_LIMIT`) are solved in modal coordinates, the
+    others through the matrix exponential of :func:`discretize`; both are the same exact
+    recursion. The modal solution is :func:`_simulate_modal_blocks`, or one step per
+    sample inside :func:`reference_path`.
 
     ``extremes``: return ``(N, 2, p)``, each output's largest and smallest value over the
     samples (``y[0] = 0`` included), instead of the histories; the block solution then
@@ -514,25 +568,19 @@ def simulate_linear(A: np.ndarray, B: np.ndarray, u: np.ndarray, dt: float,
     design whose extremes are not settled within the samples (or that is not solved in
     modal form) gets ``nan``.
     """
-    A, B, u = np.real(A), np.real(B), np.real(u)
+    B, u = np.real(B), np.real(u)
     if C is None:
         C = np.broadcast_to(np.eye(A.shape[1]), A.shape)
     C = np.real(C)
     y = np.zeros((u.shape[0], 2, C.shape[1]) if extremes else (*u.shape[:2], C.shape[1]))
     reference = _REFERENCE_PATH.get()
-    # diagonal similarity scaling x = D x_b (forces in N beside angles in rad), so that the
-    # eigenvector condition number measures the modes, not the units
-    if reference:
-        s = np.stack([matrix_balance(a, permute=False, separate=True)[1][0] for a in A])
-    else:
-        s = balancing_scale(A)
-    A = A / s[:, :, None] * s[:, None, :]
+    if modes is None or modes.reference != reference:
+        modes = balanced_modes(A)
+    s, lam, V = modes.scale, modes.lam, modes.V
+    A = modes.balanced
     B = B / s[:, :, None]
     C = C * s[:, None, :]
-    lam, V = np.linalg.eig(A)
-    with np.errstate(all="ignore"):
-        cond = np.linalg.cond(V)
-    modal = np.isfinite(cond) & (cond < MODAL_CONDITION_LIMIT)
+    modal = modes.modal
 
     def solve(rows: np.ndarray | slice) -> np.ndarray:
         if reference:
@@ -581,7 +629,7 @@ def simulate_variables(ss: StateSpace, u: np.ndarray, dt: float,
     """Return the histories ``(N, K)`` of model variables ``(name, rate)`` from rest."""
     rows = [output_rows(ss, name, rate) for name, rate in names]
     C = np.stack([c for c, _ in rows], axis=1)
-    y = simulate_linear(ss.A, ss.B, u, dt, C)
+    y = simulate_linear(ss.A, ss.B, u, dt, C, modes=state_space_modes(ss))
     return [y[:, :, i] + np.einsum("nkj,nj->nk", u, d) if np.any(d != 0.0) else y[:, :, i]
             for i, (_, d) in enumerate(rows)]
 
@@ -604,7 +652,8 @@ def variable_extremes(ss: StateSpace, u: np.ndarray, dt: float,
         return [(h.max(axis=1), h.min(axis=1))
                 for h in simulate_variables(ss, u, dt, names)]
     C = np.stack([c for c, _ in rows], axis=1)
-    y = simulate_linear(ss.A, ss.B, u, dt, C, extremes=True, beyond=beyond)
+    y = simulate_linear(ss.A, ss.B, u, dt, C, extremes=True, beyond=beyond,
+                        modes=state_space_modes(ss))
     return [(y[:, 0, i], y[:, 1, i]) for i in range(len(rows))]
 
 
@@ -678,7 +727,7 @@ def step_steer(
     duration, dt : float
         Simulated time and sample time, s (one time grid for the population).
     """
-    ss = reduce(sys)
+    ss = reduced(sys)
     t, u = step_steer_input(sys, lateral_accel_gain, target_accel, ramp_time, duration, dt)
     r, beta_rate, phi, beta = simulate_variables(
         ss, u, dt, [("r", False), ("beta", True), ("phi", False), ("beta", False)])
@@ -716,7 +765,7 @@ def step_steer_roll_extremes(
         phi = step_steer(sys, lateral_accel_gain, target_accel, ramp_time, duration,
                          dt).roll_angle
         return phi.max(axis=1), phi.min(axis=1)
-    ss = reduce(sys)
+    ss = reduced(sys)
     _, u = step_steer_input(sys, lateral_accel_gain, target_accel, ramp_time, duration, dt)
     ramp_end = float(np.max(np.real(np.asarray(ramp_time, float))))
     first = round(max(STEP_FIRST_HORIZON, ramp_end) / dt) + 2
@@ -726,8 +775,8 @@ def step_steer_roll_extremes(
     ((high, low),) = variable_extremes(ss, u[:, :first], dt, [("phi", False)], beyond="held")
     again = np.flatnonzero(np.isnan(high))
     if again.size:
-        sub = replace(ss, A=ss.A[again], B=ss.B[again], P=ss.P[again], Q=ss.Q[again])
-        ((high[again], low[again]),) = variable_extremes(sub, u[again], dt, [("phi", False)])
+        ((high[again], low[again]),) = variable_extremes(ss.take(again), u[again], dt,
+                                                         [("phi", False)])
     return high, low
 
 
