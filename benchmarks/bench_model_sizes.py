@@ -10,8 +10,8 @@ plugin), runs it once to warm its caches, then times ``--runs`` runs of the same
 (Latin hypercube over Table 22's box, as ``bench_vehicle_metrics.py``) and a run whose last
 rows copy one design (a GA chunk padded after ``--padded-rows`` rows). The table gives the
 median milliseconds per run and the ratio baseline / this tree; every output of the two
-implementations is compared bit for bit (the script exits 1 if any differs). No timed
-assertion.
+implementations is compared (bit for bit, or the largest relative difference; the script
+exits 1 if it exceeds ``--rtol``, default 0). No timed assertion.
 
 Usage::
 
@@ -24,10 +24,14 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -35,8 +39,12 @@ CHILD = r"""
 import hashlib, json, sys, time
 sys.path.insert(1, sys.argv[1] + "/benchmarks")  # after the tree being measured
 import numpy as np
+import bench_vehicle_metrics
 from bench_vehicle_metrics import designs, problem
 import components
+from pathlib import Path
+# the designs around the measured tree's own reference vehicle (its file format)
+bench_vehicle_metrics.REFERENCE = Path.cwd() / "studies/vehicles/rwd_coupe_reference.yaml"
 from mdo_handling.api import metric_definitions
 print(components.__file__, file=sys.stderr)
 
@@ -54,26 +62,46 @@ for label, values in (("distinct", p), ("padded", pad)):
     for _ in range(runs):
         t0 = time.perf_counter(); prob.run_model(); t.append(time.perf_counter() - t0)
     digest = hashlib.sha256()
+    values = {}
     for name, meta in sorted(prob.model.list_outputs(val=True, out_stream=None,
                                                      return_format="dict").items()):
         digest.update(name.encode()); digest.update(np.ascontiguousarray(meta["val"]).tobytes())
+        values[meta.get("prom_name", name)] = np.asarray(meta["val"], float)
+    np.savez(f"{sys.argv[5]}_{label}.npz", **values)
     out[label] = {"ms": 1000.0 * float(np.median(t)), "sha": digest.hexdigest()}
 print(json.dumps(out))
 """
 
 
-def measure(code: Path, n: int, runs: int, padded_rows: int) -> dict:
-    """One fresh process on the package of ``code``: ms per run and output digests."""
+def measure(code: Path, n: int, runs: int, padded_rows: int, dump: Path) -> dict:
+    """One fresh process on the package of ``code``: ms per run and output digests; the
+    outputs are written to ``<dump>_distinct.npz`` and ``<dump>_padded.npz``."""
     env = {**os.environ, "OPENMDAO_REPORTS": "0",
            "PYTHONPATH": os.pathsep.join([str(code), *filter(None, [
                os.environ.get("PYTHONPATH")])])}
     # the working directory is the tree too: ``python -c`` puts it first on sys.path
     proc = subprocess.run([sys.executable, "-c", CHILD, str(ROOT), str(n), str(runs),
-                           str(padded_rows)], env=env, capture_output=True, text=True,
-                          cwd=code)
+                           str(padded_rows), str(dump)], env=env, capture_output=True,
+                          text=True, cwd=code)
     if proc.returncode != 0:
         raise SystemExit(f"N = {n} on {code} failed:\n{proc.stderr[-3000:]}")
     return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def max_relative_difference(a: Path, b: Path) -> float:
+    """Return the largest ``|x - y| / max(|y|, 1e-12)`` over the outputs both files hold
+    (``nan`` in the same places counts as equal; ``inf`` where the ``nan`` differ)."""
+    worst = 0.0
+    with np.load(a) as x, np.load(b) as y:
+        for name in sorted(set(x.files) & set(y.files)):
+            u, v = x[name], y[name]
+            if u.shape != v.shape or not np.array_equal(np.isnan(u), np.isnan(v)):
+                return float("inf")
+            ok = ~np.isnan(v)
+            if ok.any():
+                rel = np.abs(u[ok] - v[ok]) / np.maximum(np.abs(v[ok]), 1e-12)
+                worst = max(worst, float(rel.max()))
+    return worst
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -86,28 +114,39 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=1, help="processes per size and tree")
     parser.add_argument("--padded-rows", type=int, default=1,
                         help="distinct rows of the padded population (1: a polish step)")
+    parser.add_argument("--rtol", type=float, default=0.0,
+                        help="largest relative difference of any output allowed between "
+                        "the trees (default 0: bit for bit)")
     args = parser.parse_args(argv)
+    dumps = Path(tempfile.mkdtemp(prefix="bench_model_sizes_"))
     trees = {"baseline": args.baseline.resolve(), "this tree": ROOT}
     print(f"baseline {trees['baseline']} against {ROOT}; median ms per run of the whole "
           f"VehicleMetricsGroup; padded: {args.padded_rows} distinct row(s), the rest copies\n")
     print("| N | baseline (ms) | this tree (ms) | ratio | padded: baseline | padded: this "
-          "tree | ratio | outputs equal |")
+          "tree | ratio | outputs: max rel. diff. |")
     print("|---|---|---|---|---|---|---|---|")
     differ = False
     for n in args.sizes:
         got: dict[str, list[dict]] = {name: [] for name in trees}
         for _ in range(args.repeats):
             for name, code in trees.items():
-                got[name].append(measure(code, n, args.runs, args.padded_rows))
+                got[name].append(measure(code, n, args.runs, args.padded_rows,
+                                         dumps / f"{name.replace(' ', '_')}_{n}"))
         ms = {name: {label: statistics.median(r[label]["ms"] for r in rows)
                      for label in ("distinct", "padded")} for name, rows in got.items()}
         same = all(got["baseline"][0][label]["sha"] == got["this tree"][0][label]["sha"]
                    for label in ("distinct", "padded"))
-        differ |= not same
+        diff = 0.0 if same else max(
+            max_relative_difference(dumps / f"this_tree_{n}_{label}.npz",
+                                    dumps / f"baseline_{n}_{label}.npz")
+            for label in ("distinct", "padded"))
+        differ |= diff > args.rtol
         b, t = ms["baseline"], ms["this tree"]
         print(f"| {n} | {b['distinct']:.1f} | {t['distinct']:.1f} | "
               f"{b['distinct'] / t['distinct']:.2f} | {b['padded']:.1f} | {t['padded']:.1f} | "
-              f"{b['padded'] / t['padded']:.2f} | {'yes' if same else 'NO'} |", flush=True)
+              f"{b['padded'] / t['padded']:.2f} | {'0 (bit for bit)' if same else f'{diff:.1e}'} |",
+              flush=True)
+    shutil.rmtree(dumps, ignore_errors=True)
     return 1 if differ else 0
 
 

@@ -201,9 +201,9 @@ def test_small_load_polynomial_equals_b31_on_the_bump_histories():
     fast = dist.bump_force_inputs(p, axle, loads)
     with tr.reference_path():
         exact = dist.bump_force_inputs(p, axle, loads)
-    peak = np.abs(exact).max(axis=1)[:, 2:]
+    peak = np.abs(exact).max(axis=1)
     assert np.all(peak > 10.0)  # newtons: the bump does load the tires
-    err = np.abs(fast - exact).max(axis=1)[:, 2:]
+    err = np.abs(fast - exact).max(axis=1)
     assert np.all(err <= 1e-12 * peak)
     share = np.mean(np.abs(loads["rear"]) <= dist.SMALL_LOAD_FRACTION * np.minimum(
         np.real(axle["op"]["rear"]["fz_in"]), np.real(axle["op"]["rear"]["fz_out"]))[:, None])
@@ -221,7 +221,7 @@ def test_tail_bounds_of_the_bump_hold_on_the_whole_passage():
     models = dist.axle_force_models(p, axle)
     u = dist.bump_force_inputs(p, axle, loads, models)
     force_bound = dist.bump_force_bound(models, bounds)
-    for col, name in ((2, "front"), (3, "rear")):
+    for col, name in enumerate(("front", "rear")):
         np.testing.assert_allclose(short_loads[name], loads[name][:, :cut], rtol=1e-12,
                                    atol=1e-9)
         after = np.abs(loads[name][:, cut:]).max(axis=1)

@@ -308,15 +308,21 @@ def axle_force_models(p: Mapping[str, np.ndarray], axle: Mapping) -> dict[str, A
     return models
 
 
+BUMP_INPUTS = [2, 3]
+"""The linear model's inputs the axle-force disturbances of the single bump enter (front,
+rear: the additive inputs of the axles' steady-state forces)."""
+
+
 def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping[str, np.ndarray],
                       models: Mapping[str, AxleForceModel] | None = None) -> np.ndarray:
-    """Return the axle-force disturbances ``u`` (N, K, 4) of the wheel-load changes.
+    """Return the axle-force disturbances ``u`` (N, K, 2) of the wheel-load changes.
 
     Each tire's steady force at its operating slip angle and camber (``axle["op"]``)
     follows its load through B.31: ``dF = sum_tires Fy(alpha, Fz0 + dFz) - Fy(alpha, Fz0)``
     (static loss of cornering power, Appendix A; a wheel that leaves the ground has
     ``Fz`` = 1 N). The linear model's tire-lag equations (B.32-B.34) take it as the
-    additive input of the axle's steady-state force (columns 2 and 3).
+    additive input of the axle's steady-state force (front, rear: the model's inputs
+    :data:`BUMP_INPUTS`).
 
     Blocks of samples where every load change of the population is within
     :data:`SMALL_LOAD_FRACTION` of its axle's smaller static load (most of the wheel-hop
@@ -328,12 +334,12 @@ def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping
     """
     models = axle_force_models(p, axle) if models is None else models
     first = next(iter(loads.values()))
-    u = np.zeros((*first.shape, 4))
+    u = np.zeros((*first.shape, 2))
     # the Magic Formula's dozens of elementwise passes on column blocks of about
     # FORCE_BLOCK_ELEMENTS values, which stay in the processor cache (elementwise, so the
     # same values as on the whole history)
     width = max(1, FORCE_BLOCK_ELEMENTS // max(1, first.shape[0]))
-    for col, name in ((2, "front"), (3, "rear")):
+    for col, name in enumerate(("front", "rear")):
         mdl = models[name]
         for s in range(0, first.shape[1], width):
             block = loads[name][:, s:s + width]
@@ -354,16 +360,16 @@ differ by about 1e-15 of the force change on Table 22's box, see
 
 def bump_force_bound(models: Mapping[str, AxleForceModel], load_bounds: Mapping[str, np.ndarray]
                      ) -> np.ndarray:
-    """Return ``(N, 4)``: bounds on ``|u|`` of :func:`bump_force_inputs` for load changes
-    ``|dFz| <= load_bounds[axle]`` (columns 2, 3; the others zero).
+    """Return ``(N, 2)``: bounds on ``|u|`` of :func:`bump_force_inputs` for load changes
+    ``|dFz| <= load_bounds[axle]`` (front, rear).
 
     Within the polynomial's interval, ``|s P(s)| <= sum_k |c_k| r^k`` with ``r = |dFz| / h
     <= 1``, widened by :data:`FORCE_BOUND_MARGIN` of ``sum_k |c_k|`` for B.31 itself;
     infinite beyond the interval (or without the polynomial).
     """
     n = next(iter(load_bounds.values())).shape[0]
-    out = np.zeros((n, 4))
-    for col, name in ((2, "front"), (3, "rear")):
+    out = np.zeros((n, 2))
+    for col, name in enumerate(("front", "rear")):
         mdl = models[name]
         if mdl.poly is None:
             out[:, col] = np.inf
@@ -418,7 +424,8 @@ def _bump_yaw_extremes(p: Mapping[str, np.ndarray], ss: StateSpace, axle: Mappin
     else:
         loads, beyond = wheel_hop_loads(p, road, dt), None
     u = bump_force_inputs(p, axle, loads, models)
-    ((high, low),) = variable_extremes(ss, u, dt, [("r", False)], beyond=beyond)
+    ((high, low),) = variable_extremes(ss, u, dt, [("r", False)], beyond=beyond,
+                                       inputs=BUMP_INPUTS)
     return high, low
 
 

@@ -635,15 +635,20 @@ def simulate_variables(ss: StateSpace, u: np.ndarray, dt: float,
 
 
 def variable_extremes(ss: StateSpace, u: np.ndarray, dt: float,
-                      names: list[tuple[str, bool]], beyond: np.ndarray | str | None = None
-                      ) -> list[tuple[np.ndarray, np.ndarray]]:
+                      names: list[tuple[str, bool]], beyond: np.ndarray | str | None = None,
+                      inputs: list[int] | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
     """Return ``(largest, smallest)`` ``(N,)`` over the samples of model variables from rest.
 
     The values of :func:`simulate_variables`' histories, without forming them
     (``simulate_linear(..., extremes=True)``) where no variable depends on the input
     directly; otherwise from the histories. ``beyond``: as in :func:`simulate_linear`
     (``nan`` where not settled; with a direct input dependence, ``nan`` throughout).
+    ``inputs``: the model inputs the columns of ``u`` are (default: all of them, in
+    order); the others are zero.
     """
+    if inputs is not None:
+        ss = StateSpace(ss.A, ss.B[:, :, inputs], ss.P, ss.Q[:, :, inputs], ss.dynamic,
+                        state_space_modes(ss))
     rows = [output_rows(ss, name, rate) for name, rate in names]
     if any(np.any(d != 0.0) for _, d in rows):
         if beyond is not None:
@@ -687,19 +692,20 @@ class StepSteer:
 
 def step_steer_input(sys: Descriptor, lateral_accel_gain: np.ndarray,
                      target_accel: np.ndarray, ramp_time: float | np.ndarray = 0.15,
-                     duration: float = 6.0, dt: float = 0.005
+                     duration: float = 6.0, dt: float = 0.005, all_inputs: bool = True
                      ) -> tuple[np.ndarray, np.ndarray]:
     """Return the time grid ``(K,)`` and the inputs ``u`` ``(N, K, m)`` of a step steer.
 
     The steering-wheel angle (input 0) ramps from zero to ``theta_0 = a_y0 / G_ay`` in
-    ``ramp_time`` and is held; the other inputs are zero. Parameters as :func:`step_steer`.
+    ``ramp_time`` and is held; the other inputs are zero (left out, ``m = 1``, without
+    ``all_inputs``). Parameters as :func:`step_steer`.
     """
     t = np.arange(0.0, duration + 0.5 * dt, dt)
     theta0 = np.real(np.asarray(target_accel) / lateral_accel_gain)
     n = sys.A.shape[0]
     ramp_n = np.broadcast_to(np.real(np.asarray(ramp_time, float)), (n,))
     ramp = np.clip(t[None, :] / ramp_n[:, None], 0.0, 1.0)
-    u = np.zeros((n, t.size, sys.B.shape[2]))
+    u = np.zeros((n, t.size, sys.B.shape[2] if all_inputs else 1))
     u[:, :, 0] = theta0[:, None] * ramp
     return t, u
 
@@ -766,17 +772,19 @@ def step_steer_roll_extremes(
                          dt).roll_angle
         return phi.max(axis=1), phi.min(axis=1)
     ss = reduced(sys)
-    _, u = step_steer_input(sys, lateral_accel_gain, target_accel, ramp_time, duration, dt)
+    _, u = step_steer_input(sys, lateral_accel_gain, target_accel, ramp_time, duration, dt,
+                            all_inputs=False)
+    roll = [("phi", False)]
     ramp_end = float(np.max(np.real(np.asarray(ramp_time, float))))
     first = round(max(STEP_FIRST_HORIZON, ramp_end) / dt) + 2
     if first >= u.shape[1]:
-        ((high, low),) = variable_extremes(ss, u, dt, [("phi", False)])
+        ((high, low),) = variable_extremes(ss, u, dt, roll, inputs=[0])
         return high, low
-    ((high, low),) = variable_extremes(ss, u[:, :first], dt, [("phi", False)], beyond="held")
+    ((high, low),) = variable_extremes(ss, u[:, :first], dt, roll, beyond="held", inputs=[0])
     again = np.flatnonzero(np.isnan(high))
     if again.size:
-        ((high[again], low[again]),) = variable_extremes(ss.take(again), u[again], dt,
-                                                         [("phi", False)])
+        ((high[again], low[again]),) = variable_extremes(ss.take(again), u[again], dt, roll,
+                                                         inputs=[0])
     return high, low
 
 
