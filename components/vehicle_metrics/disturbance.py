@@ -220,6 +220,10 @@ def wheel_hop_loads_and_tail(p: Mapping[str, np.ndarray], road: Mapping[str, np.
 FORCE_BLOCK_ELEMENTS = 1 << 16
 """Load-history values per block of :func:`bump_force_inputs` (512 kB per float array)."""
 
+FORCE_BLOCK_SAMPLES = 128
+"""Most samples per block of :func:`bump_force_inputs` (so that a small population's
+blocks after the bump can take the polynomial)."""
+
 SMALL_LOAD_FRACTION = 0.1
 """Load changes up to this fraction of the smaller static tire load of an axle take the
 interpolating polynomial of :func:`small_load_polynomial` in :func:`bump_force_inputs`."""
@@ -338,7 +342,7 @@ def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping
     # the Magic Formula's dozens of elementwise passes on column blocks of about
     # FORCE_BLOCK_ELEMENTS values, which stay in the processor cache (elementwise, so the
     # same values as on the whole history)
-    width = max(1, FORCE_BLOCK_ELEMENTS // max(1, first.shape[0]))
+    width = max(1, min(FORCE_BLOCK_SAMPLES, FORCE_BLOCK_ELEMENTS // max(1, first.shape[0])))
     for col, name in enumerate(("front", "rear")):
         mdl = models[name]
         for s in range(0, first.shape[1], width):

@@ -465,25 +465,25 @@ def balancing_scale(A: np.ndarray, sweeps: int = 40) -> np.ndarray:
     idx = np.arange(n_states)
     M[:, idx, idx] = 0.0
     s = np.ones(A.shape[:2])
-    for _ in range(sweeps):
-        changed = False
-        for i in range(n_states):
-            c = M[:, :, i].sum(axis=1)
-            r = M[:, i, :].sum(axis=1)
-            ok = (c > 0.0) & (r > 0.0)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                f = np.where(ok, np.exp2(np.round(0.5 * np.log2(np.where(ok, r / c, 1.0)))),
-                             1.0)
-            apply = ok & ((c * f + r / f) < 0.95 * (c + r))
-            if not apply.any():
-                continue
-            changed = True
-            f = np.where(apply, f, 1.0)
-            s[:, i] *= f
-            M[:, :, i] *= f[:, None]
-            M[:, i, :] /= f[:, None]
-        if not changed:
-            break
+    # a state with a zero column or row norm is left alone: its factor is 0, inf or nan,
+    # and the test below (nan there) is False
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for _ in range(sweeps):
+            changed = False
+            for i in range(n_states):
+                c = M[:, :, i].sum(axis=1)
+                r = M[:, i, :].sum(axis=1)
+                f = np.exp2(np.round(0.5 * np.log2(r / c)))
+                apply = (c * f + r / f) < 0.95 * (c + r)
+                if not apply.any():
+                    continue
+                changed = True
+                f = np.where(apply, f, 1.0)
+                s[:, i] *= f
+                M[:, :, i] *= f[:, None]
+                M[:, i, :] /= f[:, None]
+            if not changed:
+                break
     return s
 
 
