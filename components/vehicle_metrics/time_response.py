@@ -749,14 +749,10 @@ STEP_FIRST_HORIZON = 2.5
 whose roll extremes are not settled by then are simulated for the whole duration."""
 
 
-def step_steer_roll_extremes(
-    sys: Descriptor,
-    lateral_accel_gain: np.ndarray,
-    target_accel: np.ndarray,
-    ramp_time: float | np.ndarray = 0.15,
-    duration: float = 6.0,
-    dt: float = 0.005,
-) -> tuple[np.ndarray, np.ndarray]:
+def step_steer_roll_extremes(sys: Descriptor, lateral_accel_gain: np.ndarray,
+                             target_accel: np.ndarray, ramp_time: float | np.ndarray = 0.15,
+                             duration: float = 6.0, dt: float = 0.005
+                             ) -> tuple[np.ndarray, np.ndarray]:
     """Return the largest and smallest roll angle (rad, ``(N,)``) of the step steer.
 
     The values of :func:`step_steer`'s ``roll_angle`` history without forming it
