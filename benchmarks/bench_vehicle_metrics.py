@@ -6,9 +6,12 @@ VehicleMetricsGroup` with every installed metric plugin (steady state, linear tr
 model with frequency responses, step steer and single-bump simulations, metrics):
 
 * new: one ``run_model`` of a group with ``vec_size = N`` (time responses solved by blocks,
-  :func:`components.vehicle_metrics.time_response.simulate_linear`);
+  only the extremes the metrics read, each design until its tail bound settles them, and
+  the bump's small load changes through the polynomial of B.31: docs/performance.md,
+  section 8);
 * reference: the same run inside ``time_response.reference_path()`` (every time response
-  stepped sample by sample, the implementation before issue 16);
+  stepped sample by sample over its whole duration, every history formed, B.31 on every
+  load sample: the implementation before issue 16);
 * loop: a ``vec_size = 1`` group run once per design (what a GA evaluating one individual
   per model run, like OpenMDAO's SimpleGADriver, does), measured on ``min(N, --loop-max)``
   designs (its cost per design does not depend on N).
