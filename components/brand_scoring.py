@@ -177,18 +177,25 @@ class BrandScoringComp(om.ExplicitComponent):
         self.add_output("goal_deviation", np.zeros(n), desc="weighted goal programming (Eq. 5)")
         self.add_output("benchmark_deviation", np.zeros(n), desc="benchmark-matching objective")
 
-        diag = np.arange(n)
-        zeros = np.zeros(n, dtype=int)
+        # per output, the inputs of the diagonal pattern (a design's metric) and of the
+        # first-column pattern (a scalar reference or benchmark); one declaration each
+        pairs: dict[str, tuple[list[str], list[str]]] = {}
         for k, mid in enumerate(self._ids):
-            self.declare_partials(f"{mid}_normalized", mid, rows=diag, cols=diag)
-            self.declare_partials(f"{mid}_normalized", f"{mid}_ref", rows=diag, cols=zeros)
             associated = [a for j, a in enumerate(ATTRIBUTES) if self._A[j, k] != 0.0]
             # a metric no attribute uses moves neither the attributes nor Eq. 5's objective
-            for out in (*associated, *(["goal_deviation"] if associated else [])):
-                self.declare_partials(out, mid, rows=diag, cols=diag)
-                self.declare_partials(out, f"{mid}_ref", rows=diag, cols=zeros)
-            self.declare_partials("benchmark_deviation", mid, rows=diag, cols=diag)
-            self.declare_partials("benchmark_deviation", f"{mid}_benchmark", rows=diag, cols=zeros)
+            for out in (f"{mid}_normalized", *associated,
+                        *(["goal_deviation"] if associated else [])):
+                diag_wrt, first_wrt = pairs.setdefault(out, ([], []))
+                diag_wrt.append(mid)
+                first_wrt.append(f"{mid}_ref")
+            diag_wrt, first_wrt = pairs.setdefault("benchmark_deviation", ([], []))
+            diag_wrt.append(mid)
+            first_wrt.append(f"{mid}_benchmark")
+        diag = np.arange(n)
+        zeros = np.zeros(n, dtype=int)
+        for out, (diag_wrt, first_wrt) in pairs.items():
+            self.declare_partials(out, diag_wrt, rows=diag, cols=diag)
+            self.declare_partials(out, first_wrt, rows=diag, cols=zeros)
         self.declare_partials("goal_deviation", ["attribute_targets", "attribute_weights"])
         self.declare_partials("benchmark_deviation", "benchmark_weights")
 

@@ -509,8 +509,9 @@ class SteeringComp(om.ExplicitComponent):
             found |= {key for key, val in derivs.items() if np.any(val != 0.0)}
         self._depends = sorted(found)
         diag = np.arange(n)
-        for out, wrt in self._depends:
-            self.declare_partials(out, wrt, rows=diag, cols=diag)
+        for out in dict.fromkeys(out for out, _ in self._depends):
+            self.declare_partials(out, [w for o, w in self._depends if o == out],
+                                  rows=diag, cols=diag)
 
     @staticmethod
     def _kernel(**raw):

@@ -672,12 +672,13 @@ class TireComp(om.ExplicitComponent):
             for out, wrts in _TIRE_DEPENDS.items()
         }
         for out, wrts in self._depends.items():
-            for wrt in wrts:
-                if out == "relaxation_time_constant":
-                    rows = cols = np.arange(n)
-                else:
-                    rows, cols = broadcast_rows_cols(n, k, self._rank[wrt])
-                self.declare_partials(out, wrt, rows=rows, cols=cols)
+            if out == "relaxation_time_constant":
+                self.declare_partials(out, list(wrts), rows=np.arange(n), cols=np.arange(n))
+                continue
+            for rank in sorted({self._rank[w] for w in wrts}):
+                rows, cols = broadcast_rows_cols(n, k, rank)
+                self.declare_partials(out, [w for w in wrts if self._rank[w] == rank],
+                                      rows=rows, cols=cols)
 
     def _screened(self, inputs) -> tuple[dict[str, np.ndarray], np.ndarray]:
         values = {name: inputs[name] for name in self._rank}

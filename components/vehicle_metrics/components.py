@@ -117,9 +117,10 @@ class _PopulationComp(om.ExplicitComponent, abc.ABC):
         self._wrt = [k for k in ALL_INPUTS if k not in _NOT_DIFFERENTIATED]
         self._pattern = self._dependencies()
         for name in self.OUTPUTS:
-            for wrt in self._wrt:
-                if (name, wrt) in self._pattern:
-                    self.declare_partials(name, wrt, rows=rows, cols=rows)
+            # one declaration per output (each OpenMDAO call checks its rows and cols)
+            wrts = [wrt for wrt in self._wrt if (name, wrt) in self._pattern]
+            if wrts:
+                self.declare_partials(name, wrts, rows=rows, cols=rows)
 
     def _dependencies(self) -> set[tuple[str, str]]:
         """Return the (output, input) pairs with a nonzero derivative at the reference."""
@@ -321,8 +322,9 @@ class MetricsComp(om.ExplicitComponent):
         for m in self.options["metrics"]:
             self.add_output(m.id, np.ones(n), units=declared_units(m.units))
             self._reads[m.id] = m.responses_read(tuple(self._response_units))
-            for name in self._reads[m.id]:
-                self.declare_partials(m.id, f"response:{name}", rows=rows, cols=rows)
+            if self._reads[m.id]:
+                self.declare_partials(m.id, [f"response:{name}" for name in self._reads[m.id]],
+                                      rows=rows, cols=rows)
         # per response, the metrics that read it (the columns of the sparse Jacobian)
         self._readers = {name: [m for m in self.options["metrics"] if name in self._reads[m.id]]
                          for name in self._response_units}
