@@ -458,15 +458,7 @@ class VehicleDesignSetup:
         one design. Absent variables take the vehicle file's values.
         """
         names = [n for n in DESIGN_VARIABLES if n in DESIGN_INPUTS]
-        spec = self._vehicle_spec({}, {n: _units(n) for n in names})
-        if not scored:
-            spec.scored = self.metrics_scored_all
-        prob = om.Problem(reports=problem_reports(),
-                          comm=problem_comm())
-        prob.model.add_subsystem("vehicle", VehicleElementGroup(spec=spec, vec_size=1))
-        with _quiet_unitless():
-            prob.setup()
-            prob.final_setup()
+        prob = self._evaluation_problem(names, scored)
         for n in names:
             prob.set_val(f"vehicle.subsystem.{n}", values.get(n, self.reference_values[n]),
                          units=_units(n))
@@ -478,6 +470,28 @@ class VehicleDesignSetup:
         return {"metrics": metrics, "attributes": attrs,
                 "objective": float(prob.get_val("vehicle.objective.objective")[0]),
                 "infeasible": bool(prob.get_val("vehicle.objective.infeasible")[0] > 0.5)}
+
+    def _evaluation_problem(self, names: list[str], scored: bool) -> om.Problem:
+        """The one-design level-1 analysis problem of :meth:`evaluate_vehicle`.
+
+        Set up once per content of its specification (the scored metrics, the objective,
+        the reference metrics and the fixed values) and reused: every call sets all of
+        ``names`` before it runs, so a reused problem gives the same values as a new one.
+        """
+        spec = self._vehicle_spec({}, {n: _units(n) for n in names})
+        if not scored:
+            spec.scored = self.metrics_scored_all
+        key = repr((tuple(m.id for m in spec.scored), spec.objective, spec.reference_metrics,
+                    spec.fixed))
+        cache = self.__dict__.setdefault("_evaluation_problems", {})
+        if key not in cache:
+            prob = om.Problem(reports=problem_reports(), comm=problem_comm())
+            prob.model.add_subsystem("vehicle", VehicleElementGroup(spec=spec, vec_size=1))
+            with _quiet_unitless():
+                prob.setup()
+                prob.final_setup()
+            cache[key] = prob
+        return cache[key]
 
     def evaluate_axle(self, axle: str, u: np.ndarray, bushings: np.ndarray,
                       specs: Mapping[str, AxleElementSpec] | None = None) -> dict[str, Any]:
