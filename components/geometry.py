@@ -18,6 +18,17 @@ def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.sum(a * b, axis=-1)
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Return the cross product over the last axis (size 3), broadcasting the others.
+
+    The same products and differences as :func:`numpy.cross`, without its axis handling
+    (which costs more than the arithmetic on the small batches of a Newton iteration).
+    """
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
 def norm(a: np.ndarray) -> np.ndarray:
     """Return the Euclidean length over the last axis, analytic under complex step."""
     return np.sqrt(dot(a, a))
@@ -41,28 +52,16 @@ def plucker_lines(start: np.ndarray, end: np.ndarray, origin: np.ndarray) -> np.
     """
     d = end - start
     s = d / norm(d)[..., None]
-    moment = np.cross(end - origin[..., None, :], s)
+    moment = cross(end - origin[..., None, :], s)
     return np.concatenate([s, moment], axis=-1)
-
-
-def skew(v: np.ndarray) -> np.ndarray:
-    """Return the cross-product matrices ``[v]x`` of vectors ``v`` (..., 3) -> (..., 3, 3)."""
-    z = np.zeros_like(v[..., 0])
-    return np.stack(
-        [
-            np.stack([z, -v[..., 2], v[..., 1]], axis=-1),
-            np.stack([v[..., 2], z, -v[..., 0]], axis=-1),
-            np.stack([-v[..., 1], v[..., 0], z], axis=-1),
-        ],
-        axis=-2,
-    )
 
 
 def rotation_matrix(theta: np.ndarray) -> np.ndarray:
     """Return the rotation matrices of rotation vectors ``theta`` (..., 3) (Rodrigues).
 
-    ``R = I + a [θ]x + b [θ]x²`` with ``a = sin|θ|/|θ|`` and ``b = (1 - cos|θ|)/|θ|²``;
-    below ``|θ|² = 1e-8`` the series to fourth order is used (error below 1e-20).
+    ``R = I + a [θ]x + b [θ]x²`` with ``a = sin|θ|/|θ|`` and ``b = (1 - cos|θ|)/|θ|²``,
+    formed entry by entry with ``[θ]x² = θθᵀ - |θ|² I``; below ``|θ|² = 1e-8`` the series
+    to fourth order is used (error below 1e-20).
     """
     t2 = dot(theta, theta)
     small = np.real(t2) < 1e-8
@@ -70,9 +69,19 @@ def rotation_matrix(theta: np.ndarray) -> np.ndarray:
     t = np.sqrt(t2_safe)
     a = np.where(small, 1.0 - t2 / 6.0 + t2**2 / 120.0, np.sin(t) / t)
     b = np.where(small, 0.5 - t2 / 24.0 + t2**2 / 720.0, (1.0 - np.cos(t)) / t2_safe)
-    K = skew(theta)
-    eye = np.broadcast_to(np.eye(3), K.shape)
-    return eye + a[..., None, None] * K + b[..., None, None] * (K @ K)
+    R = b[..., None, None] * (theta[..., :, None] * theta[..., None, :])
+    diagonal = 1.0 - b * t2
+    ax, ay, az = (a * theta[..., k] for k in range(3))
+    R[..., 0, 0] += diagonal
+    R[..., 1, 1] += diagonal
+    R[..., 2, 2] += diagonal
+    R[..., 0, 1] -= az
+    R[..., 1, 0] += az
+    R[..., 0, 2] += ay
+    R[..., 2, 0] -= ay
+    R[..., 1, 2] -= ax
+    R[..., 2, 1] += ax
+    return R
 
 
 def closest_point_of_lines(

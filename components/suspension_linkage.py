@@ -44,7 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from components.geometry import norm, plucker_lines, rotation_matrix
+from components.geometry import cross, norm, plucker_lines, rotation_matrix
 
 SINGULAR_CONDITION = 1e8
 """Condition number of the 6x6 motion matrix above which a configuration is singular."""
@@ -166,6 +166,22 @@ def condition_numbers(matrices: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(cond), cond, np.inf)
 
 
+def ill_conditioned(matrices: np.ndarray, limit: float = SINGULAR_CONDITION) -> np.ndarray:
+    """Return whether each real part's 2-norm condition number exceeds ``limit``.
+
+    The same test as ``condition_numbers(matrices) > limit``, with the singular values
+    computed only where they can decide it: ``cond_2 <= cond_F = |A|_F |A^-1|_F``, and
+    the Frobenius bound needs an inverse, not a singular value decomposition.
+    """
+    real = np.real(matrices)
+    with np.errstate(all="ignore"):
+        bound = np.linalg.cond(real, "fro")
+    bad = ~(bound <= limit)
+    if bad.any():
+        bad[bad] = condition_numbers(real[bad]) > limit
+    return bad
+
+
 def bump_twist(points: LinkagePoints) -> np.ndarray:
     """Return the carrier twist ``(v, ω)`` per unit wheel-centre travel (N, 6).
 
@@ -174,7 +190,7 @@ def bump_twist(points: LinkagePoints) -> np.ndarray:
     are replaced by the identity so that no NaN escapes.
     """
     A = motion_matrix(points)
-    singular = condition_numbers(A) > SINGULAR_CONDITION
+    singular = ill_conditioned(A)
     A = np.where(singular[:, None, None], np.eye(6), A)
     rhs = np.zeros(A.shape[:2], dtype=A.dtype)
     rhs[:, 5] = 1.0
@@ -218,6 +234,11 @@ def _newton(points, R, c, target_z, active, max_iter):
         normals0 = strut.normals
     converged = np.zeros(c.shape[0], dtype=bool)
     extra = np.zeros(c.shape[0], dtype=int)
+    # Converged: one Newton step after the first residual below the tolerance (the error
+    # is then quadratically smaller, at round-off, so that finite differences of the
+    # poses stay smooth); under complex step a second one settles the imaginary part
+    # (the derivative) too.
+    settle = 3 if np.iscomplexobj(c) else 2
     for _ in range(max_iter):
         outer = c[:, None, :] + np.einsum("nij,nkj->nki", R, rel_outer)
         d = outer - points.inner
@@ -229,21 +250,20 @@ def _newton(points, R, c, target_z, active, max_iter):
             parts.append(np.sum((axis_pt - strut.top_mount)[:, None, :] * e, axis=-1))
         res = np.concatenate([*parts, (c[:, 2] - target_z)[:, None]], axis=1)
         small = np.max(np.abs(np.real(res)), axis=1) < NEWTON_TOLERANCE
-        # Two more steps after convergence settle the complex-step (imaginary) part too.
         extra = np.where(small, extra + 1, 0)
-        converged = small & (extra >= 3)
+        converged = small & (extra >= settle)
         if np.all(converged | ~active):
             break
         # a converged design stops stepping, so that its result does not depend on how
         # long the other designs of the batch iterate (the same for any batch)
         stepping = active & ~converged
-        rows = np.concatenate([d, np.cross(outer - c[:, None, :], d)], axis=-1) / L[..., None]
+        rows = np.concatenate([d, cross(outer - c[:, None, :], d)], axis=-1) / L[..., None]
         if strut is not None:
             rows = np.concatenate([rows, strut.rows(c, e)], axis=1)
         height = np.zeros_like(rows[:, :1, :])
         height[:, 0, 2] = 1.0
         J = np.concatenate([rows, height], axis=1)
-        bad = condition_numbers(J) > SINGULAR_CONDITION
+        bad = ill_conditioned(J)
         J = np.where(bad[:, None, None], np.eye(6), J)
         step = -np.linalg.solve(J, res[..., None])[..., 0]
         step = np.where((bad | ~active)[:, None], 0.0, step)
