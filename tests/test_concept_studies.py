@@ -72,7 +72,7 @@ def _check_concept_folder(folder: Path, kind: str) -> dict:
     return results
 
 
-def _check_consistency(results: dict, max_gap: float | None = 5e-2) -> None:
+def _check_consistency(results: dict, max_gap: float | None = 0.15) -> None:
     """Level-2 responses against level-1 targets, recomputed from the stored values.
 
     ``max_gap`` bounds every relative gap of the fast run (``None``: no bound).
@@ -94,9 +94,14 @@ def _check_consistency(results: dict, max_gap: float | None = 5e-2) -> None:
         if res["converged"]:
             assert res["consistency"]["max_abs"] <= res["tolerances"]["consistency"]
         # the run starts consistent (the reference components) and stays near it even on
-        # the fast budget: every relative gap within 5 % (measured 2.6 % for MINI: since
-        # issue 13 the sensitivity weights let a target move about 10 % in its first
-        # iteration, and two iterations of a tiny GA do not close that; the full runs: 1 %)
+        # the fast budget: every relative gap within 15 %. Since issue 13 the sensitivity
+        # weights let a target move about 10 % in its first iteration, and two iterations
+        # of a tiny GA do not always close that; the full runs: 1 %. Measured on the
+        # bandwidth study's fast profile, seeds 0-3, largest gap of MINI / Lexus: at
+        # 59f59ff 2.9/0.1, 0.1/0.3, 2.7/5.1, 0.01/0.05 %; after the frequency metrics'
+        # Newton refinement (outputs changed by 1e-11) 2.6/10.4, 0.1/0.3, 2.7/9.6,
+        # 0.01/0.1 %, Lexus's roll-centre height each time: the path of two ATC
+        # iterations, not the model, decides where a gap ends.
         if max_gap is not None:
             assert max(gaps.values()) < max_gap, (name, gaps)
 

@@ -244,3 +244,44 @@ def test_default_path_equals_the_reference_on_the_front_drive_vehicle():
     assert fast["infeasible"][0] == 0.0
     for key, value in stepped.items():
         np.testing.assert_allclose(fast[key], value, rtol=1e-9, atol=1e-12, err_msg=key)
+
+
+def test_safeguarded_newton_refinement_reaches_the_roots_and_the_peak():
+    """The frequency metrics' Newton refinement: roots of ``atan(w - c)`` (whose Newton
+    steps from the bracket's midpoint overshoot it, so the bisection safeguard must act)
+    and the resonance peak of a second-order system against its closed form
+    ``w_n sqrt(1 - 2 zeta^2)``, each to round-off."""
+    from components.vehicle_metrics import frequency as fr
+
+    c = np.array([1.3, 7.9, 19.0, 5.0])
+    lo, hi = np.full(4, 1.0), np.full(4, 20.0)
+    active = np.array([True, True, True, False])
+    steps = []
+
+    def atan_step(w):
+        g = np.arctan(w - c)
+        steps.append(w)
+        return -g * (1.0 + (w - c) ** 2), g < 0.0
+
+    root = fr._newton_in_bracket(atan_step, lo, hi, active)
+    np.testing.assert_allclose(root[:3], c[:3], rtol=1e-13)
+    assert root[3] == pytest.approx(np.sqrt(20.0))  # inactive: left at the midpoint
+    assert len(steps) < 20  # Newton's quadratic convergence once inside, not 60 halvings
+
+    # |H|^2 of H = w_n^2 / ((j w)^2 + 2 zeta w_n j w + w_n^2) as one modal variable
+    wn, zeta = np.array([8.0, 12.0]), np.array([0.2, 0.45])
+    lam = np.stack([-zeta * wn + 1j * wn * np.sqrt(1 - zeta**2),
+                    -zeta * wn - 1j * wn * np.sqrt(1 - zeta**2)], axis=1)
+    r = wn[:, None] ** 2 / (lam - lam[:, ::-1])
+    modal = (lam, r, np.zeros(2, dtype=complex))
+    h0 = fr._modal_derivatives(modal, np.zeros(2), 0)[0]
+    np.testing.assert_allclose(h0, 1.0, rtol=1e-14)
+
+    def peak_step(w):
+        h, dh, d2h = fr._modal_derivatives(modal, w, 2)
+        slope = np.real(np.conj(h) * dh)
+        curvature = np.abs(dh) ** 2 + np.real(np.conj(h) * d2h)
+        return -slope / curvature, slope > 0.0
+
+    w_peak = fr._newton_in_bracket(peak_step, 0.5 * wn, 1.5 * wn, np.ones(2, dtype=bool))
+    np.testing.assert_allclose(w_peak, wn * np.sqrt(1 - 2 * zeta**2), rtol=1e-12)

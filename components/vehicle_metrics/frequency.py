@@ -27,10 +27,18 @@ from components.vehicle_metrics.linear_model import (
     reduced,
     steering_torque,
 )
-from components.vehicle_metrics.time_response import state_space_modes
+from components.vehicle_metrics.time_response import on_reference_path, state_space_modes
 
 _MODAL_CONDITION_LIMIT = 1e8
 """Largest eigenvector-matrix condition number for which the modal form is used."""
+
+NEWTON_STEP_TOLERANCE = 1e-12
+"""Relative frequency step below which a safeguarded Newton refinement has converged (the
+error after that step is quadratically smaller: the root or the peak to round-off)."""
+
+NEWTON_MAX_STEPS = 60
+"""Steps of a safeguarded Newton refinement at most (a bisection of the bracket wherever a
+Newton step leaves it; 60 halvings reach round-off from any grid cell)."""
 
 
 def modal_form(sys: Descriptor) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
@@ -95,6 +103,66 @@ def _response(sys: Descriptor, omega: np.ndarray, output: str) -> np.ndarray:
     return Z[..., IX[output]]
 
 
+def _modal_variable(sys: Descriptor, output: str
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Return ``(lambda, r, d)`` with ``H(j w) = sum_i r_i / (j w - lambda_i) + d`` when
+    ``output`` is one variable of the modal form; ``None`` otherwise (a derived output, a
+    system solved directly, or inside :func:`reference_path`)."""
+    if output not in IX or on_reference_path():
+        return None
+    if sys.modal is None:
+        sys.modal = modal_form(sys) or ()
+    if not sys.modal:
+        return None
+    lam, residues, direct = sys.modal
+    return lam, residues[:, IX[output], :], direct[:, IX[output]]
+
+
+def _modal_derivatives(modal: tuple[np.ndarray, np.ndarray, np.ndarray], w: np.ndarray,
+                       order: int) -> list[np.ndarray]:
+    """Return ``H(j w)`` and its derivatives in ``w`` up to ``order`` at one frequency per
+    design, ``(N,)`` each: ``d/dw (j w - l)^-1 = -j (j w - l)^-2`` and
+    ``d2/dw2 (j w - l)^-1 = -2 (j w - l)^-3``."""
+    lam, r, d = modal
+    pole = 1.0 / (1j * w[:, None] - lam)
+    rp = r * pole
+    out = [np.sum(rp, axis=1) + d]
+    if order >= 1:
+        out.append(-1j * np.sum(rp * pole, axis=1))
+    if order >= 2:
+        out.append(-2.0 * np.sum(rp * pole * pole, axis=1))
+    return out
+
+
+def _newton_in_bracket(step_and_sign, lo: np.ndarray, hi: np.ndarray,
+                       active: np.ndarray) -> np.ndarray:
+    """Return the root in ``[lo, hi]`` (rad/s, per design) by safeguarded Newton steps.
+
+    ``step_and_sign(w)`` returns the Newton step ``-g/g'`` at ``w`` (``nan`` where it
+    does not apply) and whether the root lies above ``w``. The bracket shrinks on that
+    sign at every step; a step that leaves it is replaced by the bracket's geometric
+    midpoint (bisection), so the refinement converges wherever the bracket holds a single
+    sign change. A design is done at a Newton step below :data:`NEWTON_STEP_TOLERANCE`
+    of its frequency (taken: the error after it is quadratically smaller) or when its
+    bracket is that narrow, and is left as it is from then on. Rows not ``active`` are
+    not refined.
+    """
+    w = np.sqrt(lo * hi)
+    done = ~active
+    for _ in range(NEWTON_MAX_STEPS):
+        step, up = step_and_sign(w)
+        lo = np.where(up, w, lo)
+        hi = np.where(up, hi, w)
+        newton = w + step
+        inside = np.isfinite(newton) & (newton >= lo) & (newton <= hi)
+        w = np.where(done, w, np.where(inside, newton, np.sqrt(lo * hi)))
+        done = done | (inside & (np.abs(step) <= NEWTON_STEP_TOLERANCE * w)) | (
+            hi - lo <= NEWTON_STEP_TOLERANCE * w)
+        if np.all(done):
+            break
+    return w
+
+
 def unwrapped_phase(sys: Descriptor, output: str, omega_end: np.ndarray | float,
                     points: int = 100) -> np.ndarray:
     """Return the continuous phase (rad) of ``output`` at ``omega_end``, ``(N,)``.
@@ -129,6 +197,14 @@ def phase_crossing_frequency(sys: Descriptor, output: str, phase: float,
     rows = np.arange(n)
     lo, hi = grid[k - 1], grid[k]
     ph_lo, h_lo = ph[rows, k - 1], h[rows, k - 1]
+    modal = _modal_variable(sys, output)
+    if modal is not None:
+        # g(w) = phase(w) - phase: g' = Im(H'/H); the crossing is above w while g > 0
+        def step_and_sign(w):
+            h_w, dh_w = _modal_derivatives(modal, w, 1)
+            g = ph_lo + np.angle(h_w / h_lo) - phase
+            return -g / np.imag(dh_w / h_w), g > 0.0
+        return np.where(found, _newton_in_bracket(step_and_sign, lo, hi, found), np.nan)
     for _ in range(iterations):
         mid = np.sqrt(lo * hi)
         h_mid = _response(sys, mid[:, None], output)[:, 0]
@@ -148,6 +224,21 @@ def peak_gain_ratio(sys: Descriptor, output: str, w_min: float = 1e-2,
     dc = np.abs(_response(sys, np.zeros(1), output)[:, 0])
     k = np.clip(np.argmax(mag, axis=1), 1, points - 2)
     lo, hi = np.log(grid[k - 1]), np.log(grid[k + 1])
+    modal = _modal_variable(sys, output)
+    if modal is not None:
+        # the peak of f = |H|^2: f' = 2 Re(conj(H) H'), f'' = 2 (|H'|^2 + Re(conj(H) H''));
+        # a Newton step on f' = 0 applies where f'' < 0, and the peak is above w while f' > 0
+        def step_and_sign(w):
+            h_w, dh_w, d2h_w = _modal_derivatives(modal, w, 2)
+            slope = np.real(np.conj(h_w) * dh_w)
+            curvature = np.abs(dh_w) ** 2 + np.real(np.conj(h_w) * d2h_w)
+            step = np.where(curvature < 0.0, -slope / np.where(curvature < 0.0, curvature, 1.0),
+                            np.nan)
+            return step, slope > 0.0
+        w_peak = _newton_in_bracket(step_and_sign, np.exp(lo), np.exp(hi),
+                                    np.ones(lo.shape, dtype=bool))
+        refined = np.abs(_modal_derivatives(modal, w_peak, 0)[0])
+        return dc / np.maximum.reduce([refined, mag.max(axis=1), dc])
     golden = (np.sqrt(5.0) - 1.0) / 2.0
     for _ in range(iterations):
         x1 = hi - golden * (hi - lo)
