@@ -68,17 +68,19 @@ window.addEventListener('load', function () {
 """
 
 
-def _embed_images(markdown_text: str, folder: Path) -> str:
-    """Replace ``![alt](figures/x.png)`` by a data URI of the PNG (missing files stay)."""
+def _embed_images(body_html: str, folder: Path) -> str:
+    """Replace each ``<img ... src="figures/x.png">`` by a data URI of the PNG (missing
+    files stay). Done on the HTML, after the Markdown conversion, so that the converter
+    does not scan the encoded images (its inline patterns are slow on long lines)."""
     def embed(m: re.Match) -> str:
-        alt, src = m.group(1), m.group(2)
+        src = html.unescape(m.group(1))
         path = folder / src
         if not path.is_file():
             return m.group(0)
         data = base64.b64encode(path.read_bytes()).decode("ascii")
-        return f"![{alt}](data:image/png;base64,{data})"
+        return f'src="data:image/png;base64,{data}"'
 
-    return re.sub(r"!\[([^\]]*)\]\(([^)\s]+\.png)\)", embed, markdown_text)
+    return re.sub(r'src="([^"\s]+\.png)"', embed, body_html)
 
 
 def report_html(markdown_text: str, folder: str | Path, title: str = "") -> str:
@@ -100,7 +102,7 @@ def report_html(markdown_text: str, folder: str | Path, title: str = "") -> str:
                   if ln.startswith("# ")), "mdo-handling report")
     md = markdown.Markdown(extensions=["tables", "toc", "sane_lists"],
                            extension_configs={"toc": {"toc_depth": "2-3"}})
-    body = md.convert(_embed_images(markdown_text, folder))
+    body = _embed_images(md.convert(markdown_text), Path(folder))
     toc = f'<nav class="toc"><strong>Contents</strong>{md.toc}</nav>'
     # the table of contents goes after the title (the first <h1>)
     body = re.sub(r"(</h1>)", r"\1" + toc.replace("\\", "\\\\"), body, count=1) \
