@@ -115,7 +115,8 @@ def max_relative_difference(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[1, 100, 1000, 10000])
-    parser.add_argument("--loop-max", type=int, default=50)
+    parser.add_argument("--loop-max", type=int, default=50,
+                        help="designs of the one-by-one loop at most (0: no loop)")
     args = parser.parse_args()
     metrics = metric_definitions(with_attributes_only=False)
     run_population(designs(2), metrics)  # warm-up (imports, caches)
@@ -126,9 +127,13 @@ def main() -> None:
         cpu_new, wall_new, new = run_population(p, metrics)
         cpu_ref, wall_ref, ref = run_population(p, metrics, reference=True)
         count = min(n, args.loop_max)
-        cpu_loop, loop = run_loop(p, metrics, count)
-        rate_new, rate_ref, rate_loop = n / cpu_new, n / cpu_ref, count / cpu_loop
-        agree = np.allclose(loop, new["yaw_rate_gain"][:count], rtol=1e-12, equal_nan=True)
+        rate_loop, agree = float("nan"), True
+        if count > 0:
+            cpu_loop, loop = run_loop(p, metrics, count)
+            rate_loop = count / cpu_loop
+            agree = np.allclose(loop, new["yaw_rate_gain"][:count], rtol=1e-12,
+                                equal_nan=True)
+        rate_new, rate_ref = n / cpu_new, n / cpu_ref
         print(f"{n:>6} {rate_new:>10.1f} {rate_ref:>10.1f} {rate_new / rate_ref:>8.2f} "
               f"{wall_ref / wall_new:>6.2f} {rate_loop:>11.1f} {rate_new / rate_loop:>9.1f} "
               f"{max_relative_difference(new, ref):>13.1e} "
