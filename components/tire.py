@@ -225,10 +225,23 @@ def lateral_force(
     return peak * np.sin(shape * np.arctan(stiff * phi)) + sv
 
 
-def _slip_terms(alpha_deg, fz_n, gamma_deg, coeffs) -> dict[str, np.ndarray]:
-    """The intermediate terms of B.31 and of its slip-angle slope (module notes)."""
+def load_terms(fz_n: ArrayLike, gamma_deg: ArrayLike, coeffs: Mapping[str, float]
+               ) -> tuple[np.ndarray, ...]:
+    """Return B.31's factors that do not depend on the slip angle.
+
+    ``(C, D, BCD, E, SH, SV, B)`` at load ``fz_n`` (N) and camber ``gamma_deg`` (deg),
+    ``B = BCD / (C D)``: what a slip-angle iteration at fixed loads computes once
+    (``load=`` of :func:`lateral_force_and_slope`).
+    """
     shape, peak, bcd, curv, sh, sv = _mf_terms(fz_n, gamma_deg, coeffs)
-    b = bcd / (shape * peak)
+    return shape, peak, bcd, curv, sh, sv, bcd / (shape * peak)
+
+
+def _slip_terms(alpha_deg, fz_n, gamma_deg, coeffs, load=None) -> dict[str, np.ndarray]:
+    """The intermediate terms of B.31 and of its slip-angle slope (module notes);
+    ``load``: :func:`load_terms` of the same loads and camber, computed before."""
+    shape, peak, bcd, curv, sh, sv, b = (load_terms(fz_n, gamma_deg, coeffs) if load is None
+                                         else load)
     x = np.asarray(alpha_deg) + sh
     bx = b * x
     phi = (1.0 - curv) * x + curv / b * np.arctan(bx)
@@ -245,13 +258,16 @@ def lateral_force_and_slope(
     fz_n: ArrayLike,
     gamma_deg: ArrayLike = 0.0,
     coeffs: Mapping[str, float] = MF_REFERENCE,
+    load: tuple[np.ndarray, ...] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Return B.31's force ``Fy`` (N) and its slip-angle slope ``dFy/dalpha`` (N/deg).
 
     The two entries of :func:`lateral_force_partials` a slip-angle solve needs, by the
     same operations (equal to them bit for bit), without the camber and load partials.
+    ``load`` (:func:`load_terms` of ``fz_n``, ``gamma_deg``, ``coeffs``) skips their
+    recomputation in an iteration over the slip angle.
     """
-    t = _slip_terms(alpha_deg, fz_n, gamma_deg, coeffs)
+    t = _slip_terms(alpha_deg, fz_n, gamma_deg, coeffs, load)
     return t["peak"] * np.sin(t["g"]) + t["sv"], t["dfy_dphi"] * t["dphi_dx"]
 
 

@@ -41,6 +41,7 @@ from components.tire import (
     cornering_stiffness,
     lateral_force_and_slope,
     lateral_force_partials,
+    load_terms,
 )
 from components.vehicle_metrics.loads import (
     cornering_wheel_loads,
@@ -94,8 +95,9 @@ def axle_slip_angle(
     """
     alpha = linear_tire_slip_angle(force, loads, gamma_deg, coeffs, share)
     both = np.stack(np.broadcast_arrays(*loads))  # the two tires in one evaluation
+    load = load_terms(both, gamma_deg, coeffs)  # the loads and camber are fixed
     for _ in range(NEWTON_ITERATIONS):
-        fy, d_alpha = lateral_force_and_slope(alpha, both, gamma_deg, coeffs)
+        fy, d_alpha = lateral_force_and_slope(alpha, both, gamma_deg, coeffs, load)
         total = share[0] * fy[0] + share[1] * fy[1]
         slope = share[0] * d_alpha[0] + share[1] * d_alpha[1]
         alpha = alpha - (total - force) / slope
