@@ -19,6 +19,11 @@ from mdo_handling.ga.evaluation import Evaluation, ModelEvaluator
 CONSTRAINED_METHODS = ("SLSQP", "COBYLA", "COBYQA", "trust-constr")
 GRADIENT_METHODS = ("SLSQP", "L-BFGS-B", "trust-constr", "BFGS", "CG", "TNC")
 RELATIVE_FTOL_METHODS = ("SLSQP", "L-BFGS-B")
+STENCIL_WITH_VALUE_METHODS = ("L-BFGS-B",)
+"""Methods that ask for the gradient at every point whose value they ask for (L-BFGS-B's
+line search evaluates both together): their value comes from the forward-difference
+stencil's first row, so each point costs one model run instead of two (a padded one-row
+run for the value, then the stencil). SLSQP's line search asks for values alone."""
 """Methods whose ``ftol`` option :func:`polish`'s ``relative_ftol`` sets."""
 
 
@@ -137,8 +142,12 @@ def polish(evaluator: ModelEvaluator, x0, f0: float, xl, xu, method: str, maxite
             cons.append(c)
         if cons:
             kwargs["constraints"] = cons
-    res = minimize(lambda x: scale * float(model.at(x).F[0, 0]), np.asarray(x0, dtype=float),
-                   **kwargs)
+    def objective(x) -> float:
+        if method in STENCIL_WITH_VALUE_METHODS:
+            model.gradients(x)  # the value is the stencil's first row: one model run
+        return scale * float(model.at(x).F[0, 0])
+
+    res = minimize(objective, np.asarray(x0, dtype=float), **kwargs)
     x = np.clip(res.x, xl, xu)
     ev = model.at(x)
     feasible = is_feasible(ev, ieq_tol, eq_tol)
