@@ -95,6 +95,10 @@ class StrutGuide:
         e1 = e1 / np.where(np.real(n1) > 1e-12, n1, 1.0)[..., None]
         return np.stack([e1, np.cross(e1, u)], axis=-2)
 
+    def take(self, index: np.ndarray) -> StrutGuide:
+        """Return the guides of the designs ``index`` (an integer array, repeats allowed)."""
+        return StrutGuide(self.top_mount[index], self.axis_point[index])
+
     def rows(self, center: np.ndarray, normals: np.ndarray | None = None) -> np.ndarray:
         """Return the two constraint rows ``(e_k, (T - c) × e_k)`` (N, 2, 6) about ``c``."""
         e = self.normals if normals is None else normals
@@ -135,6 +139,11 @@ class LinkagePoints:
     def lengths(self) -> np.ndarray:
         """Return the link lengths (N, L)."""
         return norm(self.outer - self.inner)
+
+    def take(self, index: np.ndarray) -> LinkagePoints:
+        """Return the points of the designs ``index`` (an integer array, repeats allowed)."""
+        return LinkagePoints(self.inner[index], self.outer[index], self.wheel_center[index],
+                             None if self.strut is None else self.strut.take(index))
 
     @property
     def dtype(self) -> np.dtype:
@@ -225,56 +234,125 @@ class Poses:
 
 
 def _newton(points, R, c, target_z, active, max_iter):
-    """Newton iterations toward wheel-centre height ``target_z``; returns R, c, converged."""
-    rel_outer = points.outer - points.wheel_center[:, None, :]
-    L = points.lengths
-    strut = points.strut
-    if strut is not None:
-        rel_axis = strut.axis_point - points.wheel_center
-        normals0 = strut.normals
+    """Newton iterations toward wheel-centre height ``target_z``; returns R, c, converged.
+
+    A row stops at convergence, at a singular Jacobian or a non-finite step (not active
+    from then on), and from then on is left out of the arithmetic: its result does not
+    depend on how long the other rows of the batch iterate (the same for any batch).
+    """
+    R, c, active = np.array(R), np.array(c), np.array(active, dtype=bool)
     converged = np.zeros(c.shape[0], dtype=bool)
-    extra = np.zeros(c.shape[0], dtype=int)
     # Converged: one Newton step after the first residual below the tolerance (the error
     # is then quadratically smaller, at round-off, so that finite differences of the
     # poses stay smooth); under complex step a second one settles the imaginary part
     # (the derivative) too.
     settle = 3 if np.iscomplexobj(c) else 2
+    work = np.flatnonzero(active)  # the rows still iterating
+    extra = np.zeros(work.size, dtype=int)
+    pts, Rw, cw, zw = points.take(work), R[work], c[work], target_z[work]
+
+    def keep_only(keep: np.ndarray) -> None:
+        nonlocal work, extra, pts, Rw, cw, zw
+        R[work[~keep]], c[work[~keep]] = Rw[~keep], cw[~keep]
+        work, extra, Rw, cw, zw = work[keep], extra[keep], Rw[keep], cw[keep], zw[keep]
+        pts = pts.take(np.flatnonzero(keep))
+
     for _ in range(max_iter):
-        outer = c[:, None, :] + np.einsum("nij,nkj->nki", R, rel_outer)
-        d = outer - points.inner
+        if work.size == 0:
+            break
+        rel_outer = pts.outer - pts.wheel_center[:, None, :]
+        L = pts.lengths
+        outer = cw[:, None, :] + np.einsum("nij,nkj->nki", Rw, rel_outer)
+        d = outer - pts.inner
         parts = [(np.sum(d * d, axis=-1) - L**2) / (2.0 * L)]
-        if strut is not None:
+        if pts.strut is not None:
             # Strut offsets h_k = (A' - T)·e_k' of the carried axis point and normals.
-            axis_pt = c + np.einsum("nij,nj->ni", R, rel_axis)
-            e = np.einsum("nij,nkj->nki", R, normals0)
-            parts.append(np.sum((axis_pt - strut.top_mount)[:, None, :] * e, axis=-1))
-        res = np.concatenate([*parts, (c[:, 2] - target_z)[:, None]], axis=1)
+            axis_pt = cw + np.einsum("nij,nj->ni", Rw, pts.strut.axis_point - pts.wheel_center)
+            e = np.einsum("nij,nkj->nki", Rw, pts.strut.normals)
+            parts.append(np.sum((axis_pt - pts.strut.top_mount)[:, None, :] * e, axis=-1))
+        res = np.concatenate([*parts, (cw[:, 2] - zw)[:, None]], axis=1)
         small = np.max(np.abs(np.real(res)), axis=1) < NEWTON_TOLERANCE
         extra = np.where(small, extra + 1, 0)
-        converged = small & (extra >= settle)
-        if np.all(converged | ~active):
-            break
-        # a converged design stops stepping, so that its result does not depend on how
-        # long the other designs of the batch iterate (the same for any batch)
-        stepping = active & ~converged
-        rows = np.concatenate([d, cross(outer - c[:, None, :], d)], axis=-1) / L[..., None]
-        if strut is not None:
-            rows = np.concatenate([rows, strut.rows(c, e)], axis=1)
+        done = small & (extra >= settle)
+        converged[work[done]] = True
+        rows = np.concatenate([d, cross(outer - cw[:, None, :], d)], axis=-1) / L[..., None]
+        if pts.strut is not None:
+            rows = np.concatenate([rows, pts.strut.rows(cw, e)], axis=1)
         height = np.zeros_like(rows[:, :1, :])
         height[:, 0, 2] = 1.0
         J = np.concatenate([rows, height], axis=1)
-        bad = ill_conditioned(J)
-        J = np.where(bad[:, None, None], np.eye(6), J)
+        bad = ill_conditioned(J) & ~done
+        J = np.where((bad | done)[:, None, None], np.eye(6), J)
         step = -np.linalg.solve(J, res[..., None])[..., 0]
-        step = np.where((bad | ~active)[:, None], 0.0, step)
-        active = active & ~bad & np.all(np.isfinite(np.real(step)), axis=1)
-        step = np.where((active & stepping)[:, None], step, 0.0)
-        c = c + step[:, :3]
-        R = np.einsum("nij,njk->nik", rotation_matrix(step[:, 3:]), R)
+        stuck = bad | (~done & ~np.all(np.isfinite(np.real(step)), axis=1))
+        active[work[stuck]] = False
+        moving = ~(done | stuck)
+        step = np.where(moving[:, None], step, 0.0)
+        cw = cw + step[:, :3]
+        Rw = np.einsum("nij,njk->nik", rotation_matrix(step[:, 3:]), Rw)
+        if moving.sum() < 0.75 * moving.size:  # drop the rows that stopped, in bulk
+            keep_only(moving)
+    R[work], c[work] = Rw, cw  # the stopped rows among them did not step any more
     return R, c, converged & active
 
 
+PREDICTION_ANGLE = 0.25
+"""Largest rotation (rad) between a pose solved from the first-order prediction and the
+prediction itself for the pose to count as on the design's assembly branch."""
+
+PREDICTION_DISTANCE = 0.05
+"""Largest wheel-centre distance (m) between such a pose and its prediction."""
+
+
 def solve_poses(
+    points: LinkagePoints, travel: np.ndarray, max_step: float = 0.01, max_iter: int = 30
+) -> Poses:
+    """Solve the carrier pose at each wheel-centre travel (m).
+
+    Every travel point of every design is first solved in one batch of Newton iterations
+    from the first-order prediction ``c = c0 + v s``, ``R = rot(omega s)`` (the bump twist
+    ``(v, omega)`` of :func:`bump_twist`). A design keeps those poses when every point
+    converged within :data:`PREDICTION_ANGLE` and :data:`PREDICTION_DISTANCE` of its
+    prediction: the poses then lie on the branch the continuation follows (another
+    assembly of the same links is a rotation of order one radian away), and they are the
+    same roots to round-off (the same residual tolerance and settling step). The other
+    designs (a travel beyond the workspace, a singular pose, a large excursion) are
+    solved by :func:`continued_poses`, the continuation from the design position, whose
+    ``assembled`` and ``failed_at`` are then reported.
+
+    Parameters and returns as :func:`continued_poses`.
+    """
+    n = points.wheel_center.shape[0]
+    travel = np.asarray(travel) * 1.0
+    rows = np.broadcast_to(travel, (n, travel.shape[-1]))
+    t = rows.shape[1]
+    dtype = np.result_type(points.dtype, rows.dtype)
+    with np.errstate(all="ignore"):
+        twist = bump_twist(points)
+        regular = ~ill_conditioned(motion_matrix(points))
+        c_pred = points.wheel_center[:, None, :] + twist[:, None, :3] * rows[..., None]
+        R_pred = rotation_matrix(twist[:, None, 3:] * rows[..., None])
+        each = np.repeat(np.arange(n), t)
+        R, c, conv = _newton(points.take(each), R_pred.reshape(-1, 3, 3).astype(dtype),
+                             c_pred.reshape(-1, 3).astype(dtype),
+                             (points.wheel_center[:, 2:] + rows).reshape(-1),
+                             np.repeat(regular, t), max_iter)
+        turn = np.einsum("nji,nji->n", np.real(R_pred.reshape(-1, 3, 3)), np.real(R))
+        near = (np.arccos(np.clip((turn - 1.0) / 2.0, -1.0, 1.0)) <= PREDICTION_ANGLE) & (
+            norm(np.real(c - c_pred.reshape(-1, 3))) <= PREDICTION_DISTANCE)
+    ok = (conv & near).reshape(n, t).all(axis=1)
+    R_out, c_out = R.reshape(n, t, 3, 3), c.reshape(n, t, 3)
+    failed_at = np.full(n, np.nan)
+    assembled = ok.copy()
+    redo = np.flatnonzero(~ok)
+    if redo.size:
+        cont = continued_poses(points.take(redo), rows[redo], max_step, max_iter)
+        R_out[redo], c_out[redo] = cont.rotation, cont.center
+        assembled[redo], failed_at[redo] = cont.assembled, cont.failed_at
+    return Poses(R_out, c_out, assembled, failed_at)
+
+
+def continued_poses(
     points: LinkagePoints, travel: np.ndarray, max_step: float = 0.01, max_iter: int = 30
 ) -> Poses:
     """Solve the carrier pose at each wheel-centre travel (m) by continuation from zero.

@@ -350,3 +350,34 @@ def test_a_design_s_kinematics_do_not_depend_on_its_batch():
             part = analyze_kinematics(susp, P[rows], TRAVEL)
             for key, val in together.values.items():
                 np.testing.assert_array_equal(val[rows], part.values[key], err_msg=key)
+
+
+def test_batched_poses_equal_the_continuation_and_fall_back_where_it_fails():
+    """The one-batch solve from the first-order prediction gives the continuation's poses
+    to round-off (three suspension types, perturbed hardpoints, bump and complex-free roll
+    travel); a design that cannot reach the travel is solved by the continuation, with
+    its failure point, beside designs that can."""
+    from components.suspension_linkage import continued_poses
+    from plugins.suspensions.macpherson import MacPherson
+
+    rng = np.random.default_rng(5)
+    travel = np.linspace(-0.08, 0.08, 17)
+    for susp in (DW, FL, MacPherson()):
+        ref = susp.reference_hardpoints()
+        P = ref[None] + rng.normal(0.0, 0.004, (12, *ref.shape))
+        pts = susp.linkage_points(P)
+        rows = np.concatenate([np.broadcast_to(travel, (12, 17)),
+                               np.linspace(-0.05, 0.05, 12)[:, None] * np.ones((1, 3))], axis=1)
+        fast, slow = solve_poses(pts, rows), continued_poses(pts, rows)
+        assert fast.assembled.all() and slow.assembled.all()
+        np.testing.assert_allclose(fast.center, slow.center, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(fast.rotation, slow.rotation, rtol=0, atol=1e-13)
+    mp = MacPherson()
+    P = np.stack([mp.reference_hardpoints()] * 3)
+    far = np.array([[-0.08, 0.0, 0.08], [-0.45, 0.0, 0.45], [-0.02, 0.0, 0.02]])
+    fast = solve_poses(mp.linkage_points(P), far)
+    slow = continued_poses(mp.linkage_points(P), far)
+    np.testing.assert_array_equal(fast.assembled, [True, False, True])
+    np.testing.assert_array_equal(fast.failed_at, slow.failed_at)
+    assert np.isnan(fast.failed_at[[0, 2]]).all() and np.isfinite(fast.failed_at[1])
+    np.testing.assert_allclose(fast.center, slow.center, rtol=0, atol=1e-14)
