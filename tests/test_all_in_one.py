@@ -39,6 +39,8 @@ def test_budget_split_counts_population_rows():
     gens, iters = budget_settings(4800, 48, "SLSQP")
     assert gens == 80 and gens * 48 <= 0.8 * 4800
     assert iters == (4800 - 80 * 48) // (3 * 48)
+    # a gradient of 101 rows fills three runs of 48: an iteration costs five runs
+    assert budget_settings(4800, 48, "SLSQP", n_var=100) == (80, (4800 - 80 * 48) // (5 * 48))
 
 
 @pytest.mark.slow

@@ -148,20 +148,24 @@ def all_in_one_problem(setup: VehicleDesignSetup, pop_size: int, seed: int, max_
     return recorded_problem(model, driver, folder)
 
 
-def budget_settings(evaluations: int, pop_size: int, polish: str | None) -> tuple[int, int]:
+def budget_settings(evaluations: int, pop_size: int, polish: str | None,
+                    n_var: int | None = None) -> tuple[int, int]:
     """Split a budget of model evaluations into GA generations and polish iterations.
 
     Evaluations count population rows computed, as the ATC's do (a model run of a
     population of ``pop_size`` costs ``pop_size`` evaluations, also when the polish's line
     search uses only one of its rows). Four fifths go to the GA
     (``max_gen = 0.8 E / pop``), the rest to the polish, an iteration of which costs about
-    three model runs (one forward-difference gradient in one run, two line-search runs).
+    the runs of one forward-difference gradient (its ``n_var + 1`` rows in
+    ``ceil((n_var + 1) / pop)`` runs; one run when ``n_var`` is not given) and two
+    line-search runs.
     """
     if polish is None:
         return max(1, evaluations // pop_size), 1
     max_gen = max(1, int(0.8 * evaluations) // pop_size)
     rest = max(0, evaluations - max_gen * pop_size)
-    return max_gen, max(1, rest // (3 * pop_size))
+    stencil_runs = 1 if n_var is None else -(-(n_var + 1) // pop_size)
+    return max_gen, max(1, rest // ((stencil_runs + 2) * pop_size))
 
 
 def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any], *,
@@ -211,7 +215,7 @@ def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any
         3 * len(setup.suspensions[a].design_points())
         + len(setup.axle_specs[a]["compliance"].free_links) for a in setup.axles)
     if budget:
-        max_gen, polish_maxiter = budget_settings(int(budget), pop, polish)
+        max_gen, polish_maxiter = budget_settings(int(budget), pop, polish, n_var)
     else:
         max_gen, polish_maxiter = int(aio["max_generations"]), int(aio["polish_maxiter"])
     progress(f"all-in-one vehicle design: {n_var} variables ({len(setup.local)} free "
@@ -239,7 +243,7 @@ def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any
         left = int(budget) - used if budget else 0
         if not (aio["restarts"] and budget and run.stop_reason == "stall"):
             break
-        max_gen, polish_maxiter = budget_settings(left, pop, polish)
+        max_gen, polish_maxiter = budget_settings(left, pop, polish, n_var)
         if max_gen <= stall:  # too little left for a search that can stall again
             break
         # restart: a new seed and a new Latin-hypercube population with the best design
