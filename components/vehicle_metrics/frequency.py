@@ -94,6 +94,14 @@ def _variables(sys: Descriptor, w: np.ndarray, names: tuple[str, ...] | None = N
 def _response(sys: Descriptor, omega: np.ndarray, output: str) -> np.ndarray:
     """Return the complex response of ``output`` to the steering-wheel angle, ``(N, K)``."""
     w = np.broadcast_to(np.asarray(omega, float), (sys.A.shape[0], np.shape(omega)[-1]))
+    if output in IX:
+        if sys.modal is None:
+            sys.modal = modal_form(sys) or ()
+        if sys.modal:  # one variable's modal sum, without the (N, K, 8) array of them all
+            lam, residues, direct = sys.modal
+            poles = 1.0 / (1j * w[:, :, None] - lam[:, None, :])
+            i = IX[output]
+            return np.matmul(poles, residues[:, i, :, None])[..., 0] + direct[:, None, i]
     Z = _variables(sys, w, OUTPUT_VARIABLES.get(output, (output,)))
     s = 1j * w
     if output == "lateral_accel":
