@@ -183,8 +183,11 @@ class Modes:
 
     ``A_b = diag(s)^-1 A diag(s)`` (``scale`` ``(N, n)``), ``A_b = V diag(lam) V^-1``;
     ``modal`` marks the designs whose ``V`` has a condition number ``cond`` below
-    :data:`MODAL_CONDITION_LIMIT`. ``reference``: balanced as inside
-    :func:`reference_path` (``scipy.linalg.matrix_balance``).
+    :data:`MODAL_CONDITION_LIMIT`. ``cond`` is the 2-norm condition number where it is
+    at least that limit; below it, the Frobenius-norm one, an upper bound of it that
+    decides the same tests (inside :func:`reference_path`, the 2-norm one everywhere).
+    ``reference``: balanced as inside :func:`reference_path`
+    (``scipy.linalg.matrix_balance``).
     """
 
     scale: np.ndarray
@@ -217,7 +220,16 @@ def balanced_modes(A: np.ndarray) -> Modes:
     balanced = A / s[:, :, None] * s[:, None, :]
     lam, V = np.linalg.eig(balanced)
     with np.errstate(all="ignore"):
-        cond = np.linalg.cond(V)
+        if reference:
+            cond = np.linalg.cond(V)
+        else:
+            # cond_2 <= cond_F = |V|_F |V^-1|_F: singular values only where the bound
+            # cannot decide the tests against MODAL_CONDITION_LIMIT (and the frequency
+            # metrics' larger limit)
+            cond = np.linalg.cond(V, "fro")
+            exact = ~(cond < MODAL_CONDITION_LIMIT)
+            if exact.any():
+                cond[exact] = np.linalg.cond(V[exact])
     return Modes(s, balanced, lam, V, cond, reference)
 
 
