@@ -63,6 +63,14 @@ def modal_form(sys: Descriptor) -> tuple[np.ndarray, np.ndarray, np.ndarray] | N
     return lam, residues, Q[:, :, 0].astype(complex)
 
 
+def _cached_modal_form(sys: Descriptor) -> tuple:
+    """Return :func:`modal_form` of ``sys`` ``(lambda, R, D)``, computed once and kept on
+    it; ``()`` where the descriptor system is solved directly."""
+    if sys.modal is None:
+        sys.modal = modal_form(sys) or ()
+    return sys.modal
+
+
 OUTPUT_VARIABLES = {"lateral_accel": ("beta", "r"),
                     "steering_torque": ("delta", "F_f", "F_r", "phi")}
 """The model variables a derived output is computed from (the others: the output itself)."""
@@ -75,9 +83,7 @@ def _variables(sys: Descriptor, w: np.ndarray, names: tuple[str, ...] | None = N
     With ``names``, in modal form only those variables are computed (each one's sum over
     the modes is the same as in the whole product); the others are left zero.
     """
-    if sys.modal is None:
-        sys.modal = modal_form(sys) or ()
-    if not sys.modal:
+    if not _cached_modal_form(sys):
         return frequency_response(sys, w, slice(0, 1))[..., 0]
     lam, residues, direct = sys.modal
     poles = 1.0 / (1j * w[:, :, None] - lam[:, None, :])
@@ -94,14 +100,12 @@ def _variables(sys: Descriptor, w: np.ndarray, names: tuple[str, ...] | None = N
 def _response(sys: Descriptor, omega: np.ndarray, output: str) -> np.ndarray:
     """Return the complex response of ``output`` to the steering-wheel angle, ``(N, K)``."""
     w = np.broadcast_to(np.asarray(omega, float), (sys.A.shape[0], np.shape(omega)[-1]))
-    if output in IX:
-        if sys.modal is None:
-            sys.modal = modal_form(sys) or ()
-        if sys.modal:  # one variable's modal sum, without the (N, K, 8) array of them all
-            lam, residues, direct = sys.modal
-            poles = 1.0 / (1j * w[:, :, None] - lam[:, None, :])
-            i = IX[output]
-            return np.matmul(poles, residues[:, i, :, None])[..., 0] + direct[:, None, i]
+    if output in IX and _cached_modal_form(sys):
+        # one variable's modal sum, without the (N, K, 8) array of them all
+        lam, residues, direct = sys.modal
+        poles = 1.0 / (1j * w[:, :, None] - lam[:, None, :])
+        i = IX[output]
+        return np.matmul(poles, residues[:, i, :, None])[..., 0] + direct[:, None, i]
     Z = _variables(sys, w, OUTPUT_VARIABLES.get(output, (output,)))
     s = 1j * w
     if output == "lateral_accel":
@@ -116,11 +120,7 @@ def _modal_variable(sys: Descriptor, output: str
     """Return ``(lambda, r, d)`` with ``H(j w) = sum_i r_i / (j w - lambda_i) + d`` when
     ``output`` is one variable of the modal form; ``None`` otherwise (a derived output, a
     system solved directly, or inside :func:`reference_path`)."""
-    if output not in IX or on_reference_path():
-        return None
-    if sys.modal is None:
-        sys.modal = modal_form(sys) or ()
-    if not sys.modal:
+    if output not in IX or on_reference_path() or not _cached_modal_form(sys):
         return None
     lam, residues, direct = sys.modal
     return lam, residues[:, IX[output], :], direct[:, IX[output]]

@@ -19,12 +19,12 @@ from mdo_handling.ga.evaluation import Evaluation, ModelEvaluator
 CONSTRAINED_METHODS = ("SLSQP", "COBYLA", "COBYQA", "trust-constr")
 GRADIENT_METHODS = ("SLSQP", "L-BFGS-B", "trust-constr", "BFGS", "CG", "TNC")
 RELATIVE_FTOL_METHODS = ("SLSQP", "L-BFGS-B")
+"""Methods whose ``ftol`` option :func:`polish`'s ``relative_ftol`` sets."""
 STENCIL_WITH_VALUE_METHODS = ("L-BFGS-B",)
 """Methods that ask for the gradient at every point whose value they ask for (L-BFGS-B's
 line search evaluates both together): their value comes from the forward-difference
 stencil's first row, so each point costs one model run instead of two (a padded one-row
 run for the value, then the stencil). SLSQP's line search asks for values alone."""
-"""Methods whose ``ftol`` option :func:`polish`'s ``relative_ftol`` sets."""
 
 
 @dataclass

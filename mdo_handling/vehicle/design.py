@@ -198,6 +198,7 @@ class VehicleDesignSetup:
         from mdo_handling.vehicle import load_vehicle
 
         self.section = section
+        self._evaluation_problems: dict[str, om.Problem] = {}  # of evaluate_vehicle
         self.vehicle = load_vehicle(section["vehicle"])
         self.metrics = metric_definitions(with_attributes_only=False)
         self.metric_units = {m.id: (None if m.units == "unitless" else m.units)
@@ -483,7 +484,7 @@ class VehicleDesignSetup:
             spec.scored = self.metrics_scored_all
         key = repr((tuple(m.id for m in spec.scored), spec.objective, spec.reference_metrics,
                     spec.fixed))
-        cache = self.__dict__.setdefault("_evaluation_problems", {})
+        cache = self._evaluation_problems
         if key not in cache:
             prob = om.Problem(reports=problem_reports(), comm=problem_comm())
             prob.model.add_subsystem("vehicle", VehicleElementGroup(spec=spec, vec_size=1))
