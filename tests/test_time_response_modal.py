@@ -210,6 +210,33 @@ def test_small_load_polynomial_equals_b31_on_the_bump_histories():
     assert share > 0.8  # most of the passage is in the polynomial's interval
 
 
+def test_wheel_hop_by_windows_equals_the_stepped_history():
+    """The wheel-hop loads from the strip windows and the closed-form free decay equal
+    the whole history stepped sample by sample (the reference path), for underdamped
+    wheels and for overdamped ones (two real modes), and so do the tail bounds."""
+    dist, p, _axle, t, dt = _bump_scenario(_lhs_population(count=20, seed=5))
+    damping = np.real(p["shock_damping_front"]).copy()
+    mu, kw = np.real(p["unsprung_mass_front"]) / 2.0, np.real(p["wheel_rate_front"])
+    critical = 2.0 * np.sqrt((kw + np.real(p["tire_vertical_stiffness"])) * mu)
+    damping[:5] = 1.5 * critical[:5]  # overdamped front wheels
+    p = {**p, "shock_damping_front": damping}
+    road = dist.single_bump_profile(p, t)
+    cut = int(np.searchsorted(t, 0.6)) + 1
+    short_road = {k: v[:, :cut] for k, v in road.items()}
+    loads, bounds = dist.wheel_hop_loads_and_tail(p, short_road, dt)
+    with tr.reference_path():
+        stepped = dist.wheel_hop_loads(p, road, dt)
+        _, stepped_bounds = dist.wheel_hop_loads_and_tail(p, short_road, dt)
+    for name in ("front", "rear"):
+        peak = np.abs(stepped[name]).max(axis=1, keepdims=True)
+        assert np.all(peak > 100.0)  # newtons
+        assert np.all(np.abs(loads[name] - stepped[name][:, :cut]) <= 1e-13 * peak)
+        np.testing.assert_allclose(bounds[name], stepped_bounds[name], rtol=1e-12)
+    whole = dist.wheel_hop_loads(p, road, dt)  # the free decay over the whole passage
+    np.testing.assert_allclose(whole["front"], stepped["front"], rtol=0, atol=1e-13 * float(
+        np.abs(stepped["front"]).max()))
+
+
 def test_tail_bounds_of_the_bump_hold_on_the_whole_passage():
     """Wheel loads and axle forces after a cut stay within the bounds computed at it."""
     dist, p, axle, t, dt = _bump_scenario(_lhs_population(count=40, seed=7))

@@ -43,6 +43,7 @@ from components.vehicle_metrics.linear_model import (
     reduced,
     steady_state,
 )
+from components.vehicle_metrics.modal_blocks import conjugate_modes
 from components.vehicle_metrics.parameters import FULL_MODEL, ModelConfig
 from components.vehicle_metrics.steady_state import steady_state_gains, steady_turn
 from components.vehicle_metrics.time_response import simulate_linear, variable_extremes
@@ -178,6 +179,110 @@ def _wheel_hop_system(p: Mapping[str, np.ndarray]
     return A, B, kt
 
 
+DECAY_BLOCK = 64
+"""Samples per block of :func:`_free_decay`'s powers ``d^j = d^(B b) d^i``."""
+
+
+def _free_decay(modes: time_response.Modes, q: np.ndarray, dt: float, z: np.ndarray
+                ) -> None:
+    """Write into ``z`` ``(n, J)`` the displacements of wheel-hop models released from the
+    modal states ``q`` ``(n, 2)`` on a flat road: ``z[:, j - 1] = s_0 sum_i V_0i q_i
+    d_i^j``, ``j = 1 .. J``, ``d = e^(lam dt)`` (``A_b = V diag(lam) V^-1`` of the
+    balanced ``modes``), each conjugate pair as twice the real part of one mode
+    (:func:`conjugate_modes`).
+
+    The recursion with zero input, in closed form: with ``j = B b + i`` (``B`` =
+    :data:`DECAY_BLOCK`, ``i = 1 .. B``), ``c d^j = (c d^(B b)) d^i``, the block
+    factors and the in-block powers as cumulative products (relative error of a few
+    ulps per factor), and ``Re`` of each product from real parts.
+    """
+    weights = (modes.scale[:, :1] * modes.V[:, 0, :])[:, None, :]
+    lam, start, out = conjugate_modes(modes.lam, q[:, :, None], weights)
+    n, width = lam.shape
+    count = z.shape[1]
+    d = np.exp(lam * dt)
+    blocks = -(-count // DECAY_BLOCK)
+    inner = np.cumprod(np.broadcast_to(d[:, :, None], (n, width, DECAY_BLOCK)), axis=2)
+    outer = np.ones((n, width, blocks), dtype=complex)
+    if blocks > 1:
+        outer[:, :, 1:] = np.cumprod(np.broadcast_to(inner[:, :, -1:], (n, width, blocks - 1)),
+                                     axis=2)
+    outer *= (out[:, 0, :] * start[:, :, 0])[:, :, None]
+    parts = [tuple(np.ascontiguousarray(a) for a in (outer[:, k].real, outer[:, k].imag,
+                                                      inner[:, k].real, inner[:, k].imag))
+             for k in range(width)]
+    for b in range(blocks):
+        target = z[:, b * DECAY_BLOCK:(b + 1) * DECAY_BLOCK]
+        m = target.shape[1]
+        target[...] = 0.0
+        for o_re, o_im, i_re, i_im in parts:
+            target += o_re[:, b:b + 1] * i_re[:, :m]
+            target -= o_im[:, b:b + 1] * i_im[:, :m]
+
+
+def _axle_wheel_hop(A: np.ndarray, B: np.ndarray, kt: np.ndarray, w: np.ndarray, dt: float,
+                    modes: time_response.Modes) -> tuple[np.ndarray, np.ndarray]:
+    """Return the load changes ``(n, K)`` of one axle's wheel-hop models (road ``w``
+    ``(n, K)``) and their modal states ``(n, 2)`` (``V^-1`` of the balanced state) at
+    the last sample.
+
+    The road is zero outside the samples the axle's strip covers, so the models are
+    simulated only on the window from the sample before the first nonzero road height
+    of any of them (the state there is zero: from rest with zero input) to the sample
+    after the last; from there the road is flat and the recursion is the free response
+    (:func:`_free_decay`). The same recursion as the whole history's simulation, to
+    round-off.
+    """
+    n, K = w.shape
+    z = np.zeros((n, K))
+    q = np.zeros((n, 2), dtype=complex)
+    cols = np.flatnonzero((w != 0.0).any(axis=0))
+    if cols.size:
+        first, stop = max(int(cols[0]) - 1, 0), min(int(cols[-1]) + 2, K)
+        x = simulate_linear(A, B, w[:, first:stop, None], dt, modes=modes)
+        z[:, first:stop] = x[:, :, 0]
+        q = np.linalg.solve(modes.V, (x[:, -1] / modes.scale)[:, :, None].astype(complex))
+        q = q[:, :, 0]
+        if stop < K:
+            _free_decay(modes, q, dt, z[:, stop:])
+            q = q * np.exp(modes.lam * dt) ** (K - stop)
+    np.subtract(w, z, out=z)
+    z *= kt[:, None]
+    return z, q
+
+
+def _wheel_hop(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray], dt: float
+               ) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray, time_response.Modes,
+                          np.ndarray]:
+    """Return the load changes of :func:`wheel_hop_loads`, the models' modal states at
+    the last sample ``(2N, 2)``, ``k_t``, the
+    :class:`~components.vehicle_metrics.time_response.Modes` and the last road height
+    ``(2N,)`` (front wheels, then rear).
+
+    Axle by axle through windows and free responses (:func:`_axle_wheel_hop`) where
+    every model is in modal form; inside
+    :func:`~components.vehicle_metrics.time_response.reference_path` (or with a nearly
+    defective model) the whole history is simulated as one batch.
+    """
+    A, B, kt = _wheel_hop_system(p)
+    modes = time_response.balanced_modes(A)  # A = S V diag(lam) V^-1 S^-1
+    half = A.shape[0] // 2
+    axles = {"front": slice(0, half), "rear": slice(half, None)}
+    last = np.concatenate([road["front"][:, -1], road["rear"][:, -1]])
+    if modes.modal.all() and not time_response.on_reference_path():
+        loads, q = {}, np.zeros((A.shape[0], 2), dtype=complex)
+        for name, rows in axles.items():
+            loads[name], q[rows] = _axle_wheel_hop(A[rows], B[rows], kt[rows], road[name], dt,
+                                                   modes.take(rows))
+        return loads, q, kt, modes, last
+    w = np.concatenate([road["front"], road["rear"]])
+    x = simulate_linear(A, B, w[:, :, None], dt, modes=modes)
+    with np.errstate(all="ignore"):
+        q = np.linalg.solve(modes.V, (x[:, -1] / modes.scale)[:, :, None].astype(complex))
+    load = kt[:, None] * (w - x[:, :, 0])
+    return {name: load[rows] for name, rows in axles.items()}, q[:, :, 0], kt, modes, last
+
+
 def wheel_hop_loads(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray],
                     dt: float) -> dict[str, np.ndarray]:
     """Return the tire load change (N) of a front and a rear wheel, ``(N, K)``.
@@ -185,18 +290,11 @@ def wheel_hop_loads(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray],
     One-mass wheel-hop model per wheel (Gillespie, "Fundamentals of Vehicle Dynamics",
     ch. 5; body fixed): ``m_u z'' + c z' + (k_w + k_t) z = k_t w`` with the unsprung mass
     of one wheel, the wheel rate and damper at the wheel and the tire's radial stiffness;
-    load change ``k_t (w - z)``. Front and rear are simulated as one batch of ``2N``
-    (:func:`~components.vehicle_metrics.time_response.simulate_linear`, exact for the
-    sampled road).
+    load change ``k_t (w - z)``. Front and rear are one batch of ``2N`` models, the exact
+    recursion of :func:`~components.vehicle_metrics.time_response.simulate_linear` for the
+    sampled road (:func:`_wheel_hop`).
     """
-    A, B, kt = _wheel_hop_system(p)
-    C = np.zeros((A.shape[0], 1, 2))
-    C[:, 0, 0] = 1.0
-    w = np.concatenate([road["front"], road["rear"]])
-    z = simulate_linear(A, B, w[:, :, None], dt, C)[:, :, 0]
-    load = kt[:, None] * (w - z)
-    half = A.shape[0] // 2
-    return {"front": load[:half], "rear": load[half:]}
+    return _wheel_hop(p, road, dt)[0]
 
 
 def wheel_hop_loads_and_tail(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray],
@@ -210,20 +308,13 @@ def wheel_hop_loads_and_tail(p: Mapping[str, np.ndarray], road: Mapping[str, np.
     the balanced decomposition the simulation uses). Infinite for a wheel with a growing
     mode or a nearly defective ``A``.
     """
-    A, B, kt = _wheel_hop_system(p)
-    C = np.broadcast_to(np.eye(2), A.shape)
-    w = np.concatenate([road["front"], road["rear"]])
-    modes = time_response.balanced_modes(A)  # A = S V diag(lam) V^-1 S^-1
-    x = simulate_linear(A, B, w[:, :, None], dt, C, modes=modes)
-    load = kt[:, None] * (w - x[:, :, 0])
+    loads, q, kt, modes, last = _wheel_hop(p, road, dt)
     with np.errstate(all="ignore"):
-        q = np.linalg.solve(modes.V, (x[:, -1] / modes.scale)[:, :, None].astype(complex))
-        bound = kt * modes.scale[:, 0] * np.sum(np.abs(modes.V[:, 0, :] * q[:, :, 0]), axis=1)
-    ok = modes.modal & np.all(modes.lam.real <= 0.0, axis=1) & (w[:, -1] == 0.0)
+        bound = kt * modes.scale[:, 0] * np.sum(np.abs(modes.V[:, 0, :] * q), axis=1)
+    ok = modes.modal & np.all(modes.lam.real <= 0.0, axis=1) & (last == 0.0)
     bound = np.where(ok & np.isfinite(bound), bound, np.inf)
-    half = A.shape[0] // 2
-    return ({"front": load[:half], "rear": load[half:]},
-            {"front": bound[:half], "rear": bound[half:]})
+    half = bound.shape[0] // 2
+    return loads, {"front": bound[:half], "rear": bound[half:]}
 
 
 FORCE_BLOCK_ELEMENTS = 1 << 16

@@ -202,6 +202,11 @@ class Modes:
         """Designs solved in modal coordinates (the others by the matrix exponential)."""
         return np.isfinite(self.cond) & (self.cond < MODAL_CONDITION_LIMIT)
 
+    def take(self, rows: np.ndarray | slice) -> Modes:
+        """Return the modes of the designs ``rows`` only."""
+        return Modes(self.scale[rows], self.balanced[rows], self.lam[rows], self.V[rows],
+                     self.cond[rows], self.reference)
+
 
 def balanced_modes(A: np.ndarray) -> Modes:
     """Return the :class:`Modes` of ``A`` ``(N, n, n)``.
