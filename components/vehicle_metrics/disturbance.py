@@ -447,6 +447,8 @@ def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping
         mdl = models[name]
         for s in range(0, first.shape[1], width):
             block = loads[name][:, s:s + width]
+            if mdl.poly is not None and not block.any():
+                continue  # the polynomial's value at zero load change: exactly zero
             if mdl.poly is not None and bool(np.all(np.abs(block) <= mdl.half_width)):
                 u[:, s:s + width, col] = _polynomial_force_change(mdl.poly,
                                                                   block / mdl.half_width)

@@ -471,17 +471,23 @@ def step_steer_roll_extremes(sys: Descriptor, lateral_accel_gain: np.ndarray,
                          dt).roll_angle
         return phi.max(axis=1), phi.min(axis=1)
     ss = reduced(sys)
-    _, u = step_steer_input(sys, lateral_accel_gain, target_accel, ramp_time, duration, dt,
-                            all_inputs=False)
     roll = [("phi", False)]
     ramp_end = float(np.max(np.real(np.asarray(ramp_time, float))))
     first = round(max(STEP_FIRST_HORIZON, ramp_end) / dt) + 2
-    if first >= u.shape[1]:
+    samples = np.arange(0.0, duration + 0.5 * dt, dt).size
+    if first >= samples:
+        _, u = step_steer_input(sys, lateral_accel_gain, target_accel, ramp_time, duration,
+                                dt, all_inputs=False)
         ((high, low),) = variable_extremes(ss, u, dt, roll, inputs=[0])
         return high, low
+    # the first samples' inputs only (the grid's first samples: the same values)
+    _, u = step_steer_input(sys, lateral_accel_gain, target_accel, ramp_time,
+                            (first - 1) * dt, dt, all_inputs=False)
     ((high, low),) = variable_extremes(ss, u[:, :first], dt, roll, beyond="held", inputs=[0])
     again = np.flatnonzero(np.isnan(high))
     if again.size:
+        _, u = step_steer_input(sys, lateral_accel_gain, target_accel, ramp_time, duration,
+                                dt, all_inputs=False)
         ((high[again], low[again]),) = variable_extremes(ss.take(again), u[again], dt, roll,
                                                          inputs=[0])
     return high, low
