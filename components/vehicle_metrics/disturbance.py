@@ -185,70 +185,91 @@ DECAY_BLOCK = 64
 
 def _free_decay(modes: time_response.Modes, q: np.ndarray, dt: float, z: np.ndarray
                 ) -> None:
-    """Write into ``z`` ``(n, J)`` the displacements of wheel-hop models released from the
-    modal states ``q`` ``(n, 2)`` on a flat road: ``z[:, j - 1] = s_0 sum_i V_0i q_i
-    d_i^j``, ``j = 1 .. J``, ``d = e^(lam dt)`` (``A_b = V diag(lam) V^-1`` of the
-    balanced ``modes``), each conjugate pair as twice the real part of one mode
-    (:func:`conjugate_modes`).
+    """Write into ``z`` ``(n, blocks, B)`` the displacements of wheel-hop models released
+    from the modal states ``q`` ``(n, 2)`` on a flat road: ``z[:, b, i - 1] = s_0 sum_m
+    V_0m q_m d_m^(B b + i)``, ``i = 1 .. B`` (``B`` = :data:`DECAY_BLOCK`), ``d =
+    e^(lam dt)`` (``A_b = V diag(lam) V^-1`` of the balanced ``modes``), each conjugate
+    pair as twice the real part of one mode (:func:`conjugate_modes`).
 
-    The recursion with zero input, in closed form: with ``j = B b + i`` (``B`` =
-    :data:`DECAY_BLOCK`, ``i = 1 .. B``), ``c d^j = (c d^(B b)) d^i``, the block
-    factors and the in-block powers as cumulative products (relative error of a few
-    ulps per factor), and ``Re`` of each product from real parts.
+    The recursion with zero input, in closed form: ``c d^(B b + i) = (c d^(B b)) d^i``,
+    the block factors and the in-block powers as cumulative products (relative error of
+    a few ulps per factor), ``Re`` of each product from real parts.
     """
     weights = (modes.scale[:, :1] * modes.V[:, 0, :])[:, None, :]
     lam, start, out = conjugate_modes(modes.lam, q[:, :, None], weights)
     n, width = lam.shape
-    count = z.shape[1]
-    d = np.exp(lam * dt)
-    blocks = -(-count // DECAY_BLOCK)
-    inner = np.cumprod(np.broadcast_to(d[:, :, None], (n, width, DECAY_BLOCK)), axis=2)
+    blocks = z.shape[1]
+    inner = np.cumprod(np.broadcast_to(np.exp(lam * dt)[:, :, None], (n, width, DECAY_BLOCK)),
+                       axis=2)
     outer = np.ones((n, width, blocks), dtype=complex)
     if blocks > 1:
         outer[:, :, 1:] = np.cumprod(np.broadcast_to(inner[:, :, -1:], (n, width, blocks - 1)),
                                      axis=2)
     outer *= (out[:, 0, :] * start[:, :, 0])[:, :, None]
-    parts = [tuple(np.ascontiguousarray(a) for a in (outer[:, k].real, outer[:, k].imag,
-                                                      inner[:, k].real, inner[:, k].imag))
-             for k in range(width)]
-    for b in range(blocks):
-        target = z[:, b * DECAY_BLOCK:(b + 1) * DECAY_BLOCK]
-        m = target.shape[1]
-        target[...] = 0.0
-        for o_re, o_im, i_re, i_im in parts:
-            target += o_re[:, b:b + 1] * i_re[:, :m]
-            target -= o_im[:, b:b + 1] * i_im[:, :m]
+    product = np.empty_like(z)
+    for k in range(width):
+        np.multiply(outer[:, k, :, None].real, inner[:, k, None, :].real, out=product)
+        if k == 0:
+            z[...] = product
+        else:
+            z += product
+        np.multiply(outer[:, k, :, None].imag, inner[:, k, None, :].imag, out=product)
+        z -= product
 
 
-def _axle_wheel_hop(A: np.ndarray, B: np.ndarray, kt: np.ndarray, w: np.ndarray, dt: float,
-                    modes: time_response.Modes) -> tuple[np.ndarray, np.ndarray]:
-    """Return the load changes ``(n, K)`` of one axle's wheel-hop models (road ``w``
-    ``(n, K)``) and their modal states ``(n, 2)`` (``V^-1`` of the balanced state) at
-    the last sample.
+def _wheel_hop_by_windows(A: np.ndarray, B: np.ndarray, kt: np.ndarray,
+                          road: Mapping[str, np.ndarray], dt: float,
+                          modes: time_response.Modes
+                          ) -> tuple[dict[str, np.ndarray], np.ndarray] | None:
+    """Return the load changes of :func:`wheel_hop_loads` and the models' modal states
+    ``(2N, 2)`` (``V^-1`` of the balanced state) at the last sample; ``None`` where the
+    windows below do not fit in the samples.
 
-    The road is zero outside the samples the axle's strip covers, so the models are
+    An axle's road is zero outside the samples its strip covers, so its wheels are
     simulated only on the window from the sample before the first nonzero road height
     of any of them (the state there is zero: from rest with zero input) to the sample
-    after the last; from there the road is flat and the recursion is the free response
-    (:func:`_free_decay`). The same recursion as the whole history's simulation, to
-    round-off.
+    after the last, both axles in one batch on windows of the longer one's length (the
+    shorter padded with flat road); from the window's end on, the road is flat and the
+    recursion is the free response (:func:`_free_decay`). The same recursion as the whole
+    history's simulation, to round-off.
     """
-    n, K = w.shape
-    z = np.zeros((n, K))
-    q = np.zeros((n, 2), dtype=complex)
-    cols = np.flatnonzero((w != 0.0).any(axis=0))
-    if cols.size:
-        first, stop = max(int(cols[0]) - 1, 0), min(int(cols[-1]) + 2, K)
-        x = simulate_linear(A, B, w[:, first:stop, None], dt, modes=modes)
-        z[:, first:stop] = x[:, :, 0]
+    names = ("front", "rear")
+    K = road["front"].shape[1]
+    half = A.shape[0] // 2
+    spans = {}
+    for name in names:
+        cols = np.flatnonzero((road[name] != 0.0).any(axis=0))
+        spans[name] = (max(int(cols[0]) - 1, 0), min(int(cols[-1]) + 2, K)) if cols.size \
+            else (0, 1)
+    width = max(stop - first for first, stop in spans.values())
+    if any(first + width > K for first, _ in spans.values()):
+        return None
+    w = np.zeros((A.shape[0], width))
+    for i, name in enumerate(names):
+        first, stop = spans[name]
+        w[i * half:(i + 1) * half, :stop - first] = road[name][:, first:stop]
+    x = simulate_linear(A, B, w[:, :, None], dt, modes=modes)
+    with np.errstate(all="ignore"):
         q = np.linalg.solve(modes.V, (x[:, -1] / modes.scale)[:, :, None].astype(complex))
-        q = q[:, :, 0]
-        if stop < K:
-            _free_decay(modes, q, dt, z[:, stop:])
-            q = q * np.exp(modes.lam * dt) ** (K - stop)
-    np.subtract(w, z, out=z)
-    z *= kt[:, None]
-    return z, q
+    q = q[:, :, 0]
+    loads = {}
+    for i, name in enumerate(names):
+        rows = slice(i * half, (i + 1) * half)
+        first = spans[name][0]
+        end = first + width  # the first sample of the free response
+        blocks = -(-(K - end) // DECAY_BLOCK)
+        z = np.zeros((half, end + blocks * DECAY_BLOCK))
+        z[:, first:end] = x[rows, :, 0]
+        if blocks:
+            part = modes.take(rows)
+            tail = z[:, end:].reshape(half, blocks, DECAY_BLOCK, copy=False)
+            _free_decay(part, q[rows], dt, tail)
+            q[rows] *= np.exp(part.lam * dt) ** (K - end)
+        load = z[:, :K]
+        np.subtract(road[name], load, out=load)
+        load *= kt[rows, None]
+        loads[name] = load
+    return loads, q
 
 
 def _wheel_hop(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray], dt: float
@@ -259,28 +280,26 @@ def _wheel_hop(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray], dt: 
     :class:`~components.vehicle_metrics.time_response.Modes` and the last road height
     ``(2N,)`` (front wheels, then rear).
 
-    Axle by axle through windows and free responses (:func:`_axle_wheel_hop`) where
-    every model is in modal form; inside
+    Through windows and free responses (:func:`_wheel_hop_by_windows`) where every
+    model is in modal form; inside
     :func:`~components.vehicle_metrics.time_response.reference_path` (or with a nearly
-    defective model) the whole history is simulated as one batch.
+    defective model) the whole history is simulated.
     """
     A, B, kt = _wheel_hop_system(p)
     modes = time_response.balanced_modes(A)  # A = S V diag(lam) V^-1 S^-1
-    half = A.shape[0] // 2
-    axles = {"front": slice(0, half), "rear": slice(half, None)}
     last = np.concatenate([road["front"][:, -1], road["rear"][:, -1]])
+    windows = None
     if modes.modal.all() and not time_response.on_reference_path():
-        loads, q = {}, np.zeros((A.shape[0], 2), dtype=complex)
-        for name, rows in axles.items():
-            loads[name], q[rows] = _axle_wheel_hop(A[rows], B[rows], kt[rows], road[name], dt,
-                                                   modes.take(rows))
-        return loads, q, kt, modes, last
+        windows = _wheel_hop_by_windows(A, B, kt, road, dt, modes)
+    if windows is not None:
+        return (*windows, kt, modes, last)
     w = np.concatenate([road["front"], road["rear"]])
     x = simulate_linear(A, B, w[:, :, None], dt, modes=modes)
     with np.errstate(all="ignore"):
         q = np.linalg.solve(modes.V, (x[:, -1] / modes.scale)[:, :, None].astype(complex))
     load = kt[:, None] * (w - x[:, :, 0])
-    return {name: load[rows] for name, rows in axles.items()}, q[:, :, 0], kt, modes, last
+    half = A.shape[0] // 2
+    return ({"front": load[:half], "rear": load[half:]}, q[:, :, 0], kt, modes, last)
 
 
 def wheel_hop_loads(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray],
