@@ -201,12 +201,11 @@ def distinct_rows(p: Mapping[str, np.ndarray]) -> int:
     ``m`` such that rows ``m - 1, ..., N - 1`` of every input are equal (``N`` when the
     last two rows differ anywhere); a row with a ``nan`` input never counts as a copy.
     """
-    first = next(iter(p.values()))
-    n = np.shape(first)[0]
-    same = np.ones(n, dtype=bool)
-    for value in p.values():
-        v = np.asarray(value)
-        same &= np.all((v == v[-1:]).reshape(n, -1), axis=1)
+    values = [np.asarray(v) for v in p.values()]
+    n = values[0].shape[0]
+    # every input's columns side by side: one comparison instead of one per input
+    table = np.concatenate([v.reshape(n, -1) for v in values], axis=1)
+    same = np.all(table == table[-1:], axis=1)
     differs = np.flatnonzero(~same)  # rows unlike the last one
     return int(differs[-1]) + 2 if differs.size else 1
 
