@@ -272,9 +272,10 @@ def _wheel_hop_by_windows(A: np.ndarray, B: np.ndarray, kt: np.ndarray,
     return loads, q
 
 
-def _wheel_hop(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray], dt: float
-               ) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray, time_response.Modes,
-                          np.ndarray]:
+def _wheel_hop(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray], dt: float,
+               final_state: bool = True
+               ) -> tuple[dict[str, np.ndarray], np.ndarray | None, np.ndarray,
+                          time_response.Modes, np.ndarray]:
     """Return the load changes of :func:`wheel_hop_loads`, the models' modal states at
     the last sample ``(2N, 2)``, ``k_t``, the
     :class:`~components.vehicle_metrics.time_response.Modes` and the last road height
@@ -283,7 +284,9 @@ def _wheel_hop(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray], dt: 
     Through windows and free responses (:func:`_wheel_hop_by_windows`) where every
     model is in modal form; inside
     :func:`~components.vehicle_metrics.time_response.reference_path` (or with a nearly
-    defective model) the whole history is simulated.
+    defective model) the whole history is simulated, with only the displacement as its
+    output (as before issue 16) unless ``final_state`` is asked for (the modal states are
+    then ``None`` without it).
     """
     A, B, kt = _wheel_hop_system(p)
     modes = time_response.balanced_modes(A)  # A = S V diag(lam) V^-1 S^-1
@@ -294,12 +297,17 @@ def _wheel_hop(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray], dt: 
     if windows is not None:
         return (*windows, kt, modes, last)
     w = np.concatenate([road["front"], road["rear"]])
-    x = simulate_linear(A, B, w[:, :, None], dt, modes=modes)
-    with np.errstate(all="ignore"):
-        q = np.linalg.solve(modes.V, (x[:, -1] / modes.scale)[:, :, None].astype(complex))
+    C = np.eye(2) if final_state else np.array([[1.0, 0.0]])
+    x = simulate_linear(A, B, w[:, :, None], dt, np.broadcast_to(C, (A.shape[0], *C.shape)),
+                        modes=modes)
+    q = None
+    if final_state:
+        with np.errstate(all="ignore"):
+            q = np.linalg.solve(modes.V, (x[:, -1] / modes.scale)[:, :, None].astype(complex))
+        q = q[:, :, 0]
     load = kt[:, None] * (w - x[:, :, 0])
     half = A.shape[0] // 2
-    return ({"front": load[:half], "rear": load[half:]}, q[:, :, 0], kt, modes, last)
+    return {"front": load[:half], "rear": load[half:]}, q, kt, modes, last
 
 
 def wheel_hop_loads(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray],
@@ -313,7 +321,7 @@ def wheel_hop_loads(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray],
     recursion of :func:`~components.vehicle_metrics.time_response.simulate_linear` for the
     sampled road (:func:`_wheel_hop`).
     """
-    return _wheel_hop(p, road, dt)[0]
+    return _wheel_hop(p, road, dt, final_state=False)[0]
 
 
 def wheel_hop_loads_and_tail(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray],
