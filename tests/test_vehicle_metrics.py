@@ -329,3 +329,42 @@ def test_property_zero_frequency_equals_budget_over_table22_bounds(ref):
         assert z0[IX["delta"]] == pytest.approx(gains["road_wheel_gain"][0], rel=1e-9)
 
     check()
+
+
+def test_steady_characteristics_are_kept_for_equal_inputs_only(ref):
+    """The steady-state and transient components share one operating-point solve: equal
+    inputs return the kept result, any changed value (or a nan) computes again, and the
+    model's outputs are bitwise those without the kept result."""
+    from components.vehicle_metrics import model
+    from components.vehicle_metrics import time_response as tr
+
+    n = 6
+    p = {k: np.repeat(np.atleast_1d(v), n) * np.linspace(1.0, 1.03, n)
+         if np.ndim(v) == 0 or np.shape(v)[0] == 1 else v for k, v in ref.items()}
+    model._STEADY_CACHE.clear()
+    first = model.steady_characteristics(p)
+    again = model.steady_characteristics({k: v.copy() for k, v in p.items()})
+    assert again is first  # equal values, other arrays
+    changed = dict(p, tire_a3=p["tire_a3"] * (1.0 + 1e-15 * np.arange(1, n + 1)))
+    other = model.steady_characteristics(changed)
+    assert other is not first
+    assert not np.array_equal(other[0]["c_front"], first[0]["c_front"])
+    with_nan = dict(p, tire_a3=np.where(np.arange(n) == 2, np.nan, p["tire_a3"]))
+    assert model.steady_characteristics(with_nan) is not model.steady_characteristics(with_nan)
+    with tr.reference_path():  # the model as before issue 16: nothing kept
+        assert model.steady_characteristics(p) is not model.steady_characteristics(p)
+    model._STEADY_CACHE.clear()
+    kept = evaluate(p)  # the transient component's call finds the steady one's result
+    original = model.steady_characteristics
+
+    def never_kept(q, config=model.FULL_MODEL):
+        model._STEADY_CACHE.clear()
+        return original(q, config)
+
+    model.steady_characteristics = never_kept
+    try:
+        fresh = evaluate(p)
+    finally:
+        model.steady_characteristics = original
+    for k, v in fresh.items():
+        np.testing.assert_array_equal(np.asarray(kept[k]), np.asarray(v), err_msg=k)

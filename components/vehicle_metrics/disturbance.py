@@ -92,7 +92,8 @@ reference, after 6 at 0.35 g); a design whose last residual exceeds 1e-10 of the
 
 
 def yaw_rate_increment_accel(
-    p: Mapping[str, np.ndarray], config: ModelConfig = FULL_MODEL
+    p: Mapping[str, np.ndarray], config: ModelConfig = FULL_MODEL,
+    gains: Mapping[str, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Return the yaw-rate change (%) accelerating out of the steady turn (K16).
 
@@ -104,9 +105,11 @@ def yaw_rate_increment_accel(
     ``steer(a_y, V_n, drive) = steer(a_y0, V0)``; metric ``100 (r_n / r_0 - 1)``,
     ``r = a_y / V`` (Bergman's understeer-angle increment, Eq. A.3, as a yaw-rate change).
     For a linear bicycle this is ``(V_n/V0) (1 + K V0**2/L) / (1 + K V_n**2/L) - 1``.
+    ``gains``: :func:`~components.vehicle_metrics.steady_state.steady_state_gains` of ``p``
+    (computed when not given).
     """
     V0, ay0 = p["speed"], p["lateral_accel"]
-    target = steady_turn(p, ay0, V0, config)["steer"]
+    target = steady_turn(p, ay0, V0, config, gains)["steer"]
     state = accel_out_of_turn_state(p)
     q = {**p, **{k: v for k, v in state.items() if k != "speed"}}
     Vn = state["speed"]

@@ -33,6 +33,7 @@ from components.vehicle_metrics.parameters import FULL_MODEL, ModelConfig
 from components.vehicle_metrics.steady_state import UNDERSTEER_TERMS, steady_state_gains
 from components.vehicle_metrics.steering_system import parking_torque_share, with_steering
 from components.vehicle_metrics.time_response import (
+    on_reference_path,
     overshoot_from_extremes,
     state_space_modes,
     step_steer_roll_extremes,
@@ -77,6 +78,41 @@ def parking_metrics(p: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     }
 
 
+_STEADY_CACHE: list = []
+"""The last :func:`steady_characteristics` call: ``[(key, table, (axle, gains))]``."""
+
+
+def steady_characteristics(p: Mapping[str, np.ndarray], config: ModelConfig = FULL_MODEL
+                           ) -> tuple[dict, dict]:
+    """Return :func:`~components.vehicle_metrics.tire_axle.axle_characteristics` of ``p``
+    and its :func:`~components.vehicle_metrics.steady_state.steady_state_gains`.
+
+    The steady-state and the transient components of one model run receive the same
+    inputs and both need these (the operating point's slip-angle solve and the linearized
+    axles), so the last result is kept and returned again for inputs equal to the last
+    ones, value for value (a ``nan`` input never matches: computed again). The values are
+    shared: callers only read them. Inside
+    :func:`~components.vehicle_metrics.time_response.reference_path` (the model as before
+    issue 16) and for inputs that are not all ``(N, ...)`` arrays, nothing is kept.
+    """
+    values = [np.asarray(v) for v in p.values()]
+    n = values[0].shape[0] if values and values[0].ndim else 0
+    if on_reference_path() or not n or any(v.ndim == 0 or v.shape[0] != n for v in values):
+        axle = axle_characteristics(p, config)
+        return axle, steady_state_gains(p, axle, config)
+    key = (config, tuple(p))
+    table = np.concatenate([v.reshape(n, -1) for v in values], axis=1)
+    if _STEADY_CACHE:
+        last_key, last_table, result = _STEADY_CACHE[0]
+        if (last_key == key and last_table.dtype == table.dtype
+                and last_table.shape == table.shape and np.array_equal(last_table, table)):
+            return result
+    axle = axle_characteristics(p, config)
+    result = (axle, steady_state_gains(p, axle, config))
+    _STEADY_CACHE[:] = [(key, table, result)]
+    return result
+
+
 def steady_responses(p: Mapping[str, np.ndarray], config: ModelConfig = FULL_MODEL,
                      steering: object | None = None) -> dict[str, np.ndarray]:
     """Return the quasi-static metrics (Table 4 units) and the quantities behind them.
@@ -87,8 +123,7 @@ def steady_responses(p: Mapping[str, np.ndarray], config: ModelConfig = FULL_MOD
     (:class:`mdo_handling.plugin_api.SteeringSystem`); None is the present model.
     """
     p = with_steering(p, steering)
-    axle = axle_characteristics(p, config)
-    ss = steady_state_gains(p, axle, config)
+    axle, ss = steady_characteristics(p, config)
     out = {f"understeer_{k}": ss[f"understeer_{k}"] * PER_G for k in UNDERSTEER_TERMS}
     wheels = cornering_wheel_loads(p, p["lateral_accel"])
     ssf = disturbance.static_stability_factor(p)
@@ -106,7 +141,7 @@ def steady_responses(p: Mapping[str, np.ndarray], config: ModelConfig = FULL_MOD
         stability_margin=ss["stability_margin"],
         front_axle_cornering_stiffness=axle["c_front"],
         rear_axle_cornering_stiffness=axle["c_rear"],
-        yaw_rate_increment_accel=disturbance.yaw_rate_increment_accel(p, config),
+        yaw_rate_increment_accel=disturbance.yaw_rate_increment_accel(p, config, ss),
         straight_line_stability_index=disturbance.straight_line_stability_index(p, axle),
         pitch_gradient=disturbance.pitch_gradient(p) * PER_G,
         static_stability_factor=ssf,
@@ -132,8 +167,7 @@ def transient_responses(
     real part of the model (stability). ``steering`` as in :func:`steady_responses`.
     """
     p = with_steering(p, steering)
-    axle = axle_characteristics(p, config)
-    ss = steady_state_gains(p, axle, config)
+    axle, ss = steady_characteristics(p, config)
     sys = descriptor(p, axle, config)
     out = transient_metrics(sys)
     duration = float(np.max(np.real(p.get("step_duration", 6.0))))
