@@ -93,7 +93,7 @@ reference, after 6 at 0.35 g); a design whose last residual exceeds 1e-10 of the
 
 def yaw_rate_increment_accel(
     p: Mapping[str, np.ndarray], config: ModelConfig = FULL_MODEL,
-    gains: Mapping[str, np.ndarray] | None = None,
+    steady: tuple[Mapping, Mapping] | None = None,
 ) -> np.ndarray:
     """Return the yaw-rate change (%) accelerating out of the steady turn (K16).
 
@@ -105,18 +105,23 @@ def yaw_rate_increment_accel(
     ``steer(a_y, V_n, drive) = steer(a_y0, V0)``; metric ``100 (r_n / r_0 - 1)``,
     ``r = a_y / V`` (Bergman's understeer-angle increment, Eq. A.3, as a yaw-rate change).
     For a linear bicycle this is ``(V_n/V0) (1 + K V0**2/L) / (1 + K V_n**2/L) - 1``.
-    ``gains``: :func:`~components.vehicle_metrics.steady_state.steady_state_gains` of ``p``
-    (computed when not given).
+    ``steady``: :func:`~components.vehicle_metrics.tire_axle.axle_characteristics` of ``p``
+    and its :func:`~components.vehicle_metrics.steady_state.steady_state_gains` (computed
+    when not given); the turns at ``lateral_accel`` reuse their operating points.
     """
     V0, ay0 = p["speed"], p["lateral_accel"]
-    target = steady_turn(p, ay0, V0, config, gains)["steer"]
+    if steady is None:
+        axle = axle_characteristics(p, config)
+        steady = (axle, steady_state_gains(p, axle, config))
+    target = steady_turn(p, ay0, V0, config, steady[1], op=steady[0]["op"])["steer"]
     state = accel_out_of_turn_state(p)
     q = {**p, **{k: v for k, v in state.items() if k != "speed"}}
     Vn = state["speed"]
-    after = steady_state_gains(q, axle_characteristics(q, config), config)
+    after_axle = axle_characteristics(q, config)
+    after = steady_state_gains(q, after_axle, config)
     slope = p["wheelbase"] / Vn**2 + after["understeer_gradient"]
     ay_prev = ay0 + 0.0 * Vn
-    res_prev = steady_turn(q, ay_prev, Vn, config, after)["steer"] - target
+    res_prev = steady_turn(q, ay_prev, Vn, config, after, op=after_axle["op"])["steer"] - target
     ay = ay_prev - res_prev / slope
     # real designs stop once every residual is at round-off (the remaining steps would
     # move a_y by less than 1e-14 of it); complex-step probes and the reference path take

@@ -164,6 +164,7 @@ steer); the tire terms follow B.31 at each operating point."""
 def steady_turn(
     p: Mapping[str, np.ndarray], lateral_accel: np.ndarray, speed: np.ndarray,
     config: ModelConfig = FULL_MODEL, gains: Mapping[str, np.ndarray] | None = None,
+    op: Mapping | None = None,
 ) -> dict[str, np.ndarray]:
     """Return the nonlinear quasi-static turn at ``lateral_accel`` and ``speed`` (rad).
 
@@ -176,11 +177,14 @@ def steady_turn(
     with any drive force and longitudinal load transfer of ``p``), the kinematic and
     compliance steer (``K_lin``: :data:`LINEAR_STEER_TERMS`; rear steer
     ``delta_r = -e_R phi + (A_R - K_SCR t_p) F_r``) linear as in the budget. Its slope in
-    ``a_y`` is the tangent budget of :func:`steady_state_gains` (tested).
+    ``a_y`` is the tangent budget of :func:`steady_state_gains` (tested). ``op``: the
+    operating point at ``lateral_accel`` when already solved (``axle_characteristics(p)
+    ["op"]`` at ``p["lateral_accel"]``).
     """
     if gains is None:
         gains = steady_state_gains(p, axle_characteristics(p, config), config)
-    op = operating_point(p, config, lateral_accel)
+    if op is None:
+        op = operating_point(p, config, lateral_accel)
     k_lin = sum(gains[f"understeer_{t}"] for t in LINEAR_STEER_TERMS)
     rad = np.pi / 180.0
     alpha_f, alpha_r = op["front"]["alpha"] * rad, op["rear"]["alpha"] * rad
