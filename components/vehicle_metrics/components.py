@@ -31,6 +31,7 @@ from components.vehicle_metrics.model import (
     FEASIBILITY_INPUTS,
     METRIC_IDS,
     feasibility_flags,
+    input_table,
     steady_responses,
     transient_responses,
 )
@@ -203,8 +204,7 @@ def distinct_rows(p: Mapping[str, np.ndarray]) -> int:
     """
     values = [np.asarray(v) for v in p.values()]
     n = values[0].shape[0]
-    # every input's columns side by side: one comparison instead of one per input
-    table = np.concatenate([v.reshape(n, -1) for v in values], axis=1)
+    table = input_table(values, n)  # one comparison instead of one per input
     same = np.all(table == table[-1:], axis=1)
     differs = np.flatnonzero(~same)  # rows unlike the last one
     return int(differs[-1]) + 2 if differs.size else 1

@@ -225,6 +225,14 @@ def _free_decay(modes: time_response.Modes, q: np.ndarray, dt: float, z: np.ndar
         z -= product
 
 
+def _modal_state(modes: time_response.Modes, x: np.ndarray) -> np.ndarray:
+    """Return ``q = V^-1 (x / s)`` ``(n, 2)``: the modal state of the state ``x`` ``(n, 2)``
+    in the balanced decomposition ``modes``."""
+    with np.errstate(all="ignore"):
+        q = np.linalg.solve(modes.V, (x / modes.scale)[:, :, None].astype(complex))
+    return q[:, :, 0]
+
+
 def _wheel_hop_by_windows(A: np.ndarray, B: np.ndarray, kt: np.ndarray,
                           road: Mapping[str, np.ndarray], dt: float,
                           modes: time_response.Modes
@@ -257,9 +265,7 @@ def _wheel_hop_by_windows(A: np.ndarray, B: np.ndarray, kt: np.ndarray,
         first, stop = spans[name]
         w[i * half:(i + 1) * half, :stop - first] = road[name][:, first:stop]
     x = simulate_linear(A, B, w[:, :, None], dt, modes=modes)
-    with np.errstate(all="ignore"):
-        q = np.linalg.solve(modes.V, (x[:, -1] / modes.scale)[:, :, None].astype(complex))
-    q = q[:, :, 0]
+    q = _modal_state(modes, x[:, -1])
     loads = {}
     for i, name in enumerate(names):
         rows = slice(i * half, (i + 1) * half)
@@ -308,11 +314,7 @@ def _wheel_hop(p: Mapping[str, np.ndarray], road: Mapping[str, np.ndarray], dt: 
     C = np.eye(2) if final_state else np.array([[1.0, 0.0]])
     x = simulate_linear(A, B, w[:, :, None], dt, np.broadcast_to(C, (A.shape[0], *C.shape)),
                         modes=modes)
-    q = None
-    if final_state:
-        with np.errstate(all="ignore"):
-            q = np.linalg.solve(modes.V, (x[:, -1] / modes.scale)[:, :, None].astype(complex))
-        q = q[:, :, 0]
+    q = _modal_state(modes, x[:, -1]) if final_state else None
     load = kt[:, None] * (w - x[:, :, 0])
     half = A.shape[0] // 2
     return {"front": load[:half], "rear": load[half:]}, q, kt, modes, last

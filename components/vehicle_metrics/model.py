@@ -78,6 +78,11 @@ def parking_metrics(p: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     }
 
 
+def input_table(values: list[np.ndarray], n: int) -> np.ndarray:
+    """Return the inputs ``values`` (each ``(n, ...)``) side by side as one ``(n, k)`` array."""
+    return np.concatenate([v.reshape(n, -1) for v in values], axis=1)
+
+
 _STEADY_CACHE: list = []
 """The last :func:`steady_characteristics` call: ``[(key, table, (axle, gains))]``."""
 
@@ -101,7 +106,7 @@ def steady_characteristics(p: Mapping[str, np.ndarray], config: ModelConfig = FU
         axle = axle_characteristics(p, config)
         return axle, steady_state_gains(p, axle, config)
     key = (config, tuple(p))
-    table = np.concatenate([v.reshape(n, -1) for v in values], axis=1)
+    table = input_table(values, n)
     if _STEADY_CACHE:
         last_key, last_table, result = _STEADY_CACHE[0]
         if (last_key == key and last_table.dtype == table.dtype
