@@ -312,3 +312,26 @@ def test_safeguarded_newton_refinement_reaches_the_roots_and_the_peak():
 
     w_peak = fr._newton_in_bracket(peak_step, 0.5 * wn, 1.5 * wn, np.ones(2, dtype=bool))
     np.testing.assert_allclose(w_peak, wn * np.sqrt(1 - 2 * zeta**2), rtol=1e-12)
+
+
+@pytest.mark.parametrize("box", ["optimization", "doe"])
+def test_a_design_s_outputs_do_not_depend_on_the_designs_beside_it(box):
+    """Every output of a design evaluated alone equals, bit for bit, its value among 40
+    others over Table 22's (or Table 25's) box, and among copies of itself (a padded GA
+    chunk): what the MPI split of a population (``mdo_handling.ga.evaluation``) and the
+    polish's value from its difference stencil rely on. Each design's own block lengths,
+    free-response blocks, polynomial or B.31 per sample, and K16 stop decide its
+    round-off (issue 16)."""
+    from components.vehicle_metrics.model import evaluate
+
+    p = _lhs_population(seed=11, count=40, box=box)
+    together = evaluate(p)
+    for row in (0, 17, 39):
+        alone = evaluate({k: v[row:row + 1] for k, v in p.items()})
+        copies = evaluate({k: np.repeat(v[row:row + 1], 5) for k, v in p.items()})
+        for key, value in together.items():
+            if key == "infeasible_count":  # the population's count, not a design's value
+                continue
+            assert np.shape(value)[0] == 40 and np.shape(copies[key])[0] == 5, key
+            np.testing.assert_array_equal(alone[key][0], value[row], err_msg=key)
+            np.testing.assert_array_equal(copies[key][2], value[row], err_msg=key)

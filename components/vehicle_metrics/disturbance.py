@@ -29,6 +29,7 @@ Scenarios (Appendix A; speed ``p["speed"]``, 80 km/h):
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -123,21 +124,32 @@ def yaw_rate_increment_accel(
     ay_prev = ay0 + 0.0 * Vn
     res_prev = steady_turn(q, ay_prev, Vn, config, after, op=after_axle["op"])["steer"] - target
     ay = ay_prev - res_prev / slope
-    # real designs stop once every residual is at round-off (the remaining steps would
-    # move a_y by less than 1e-14 of it); complex-step probes and the reference path take
-    # every step
+    # a real design stops once its residual is at round-off (the remaining steps would
+    # move its a_y by less than 1e-14 of it): its a_y, residual and tire check are then
+    # kept, so that its value does not depend on the designs beside it; the loop ends when
+    # every design has stopped. Complex-step probes and the reference path take every step.
     early = not np.iscomplexobj(ay) and not time_response.on_reference_path()
+    running = np.ones(np.shape(ay), dtype=bool)
+    residual, ok = res_prev, np.ones(np.shape(ay), dtype=bool)
     for _ in range(SOLVE_ITERATIONS):  # secant steps from the tangent's first step
         turn = steady_turn(q, ay, Vn, config, after)
-        residual = turn["steer"] - target
+        new_residual = turn["steer"] - target
         step = ay - ay_prev
-        moved = (np.real(step) != 0.0) & (np.real(residual - res_prev) != 0.0)
-        secant = np.where(moved, (residual - res_prev) / np.where(moved, step, 1.0), slope)
-        ay_prev, res_prev = ay, residual
-        ay = ay - residual / secant
-        if early and np.all(np.abs(residual) <= SETTLED_STEER * np.abs(target)):
+        moved = (np.real(step) != 0.0) & (np.real(new_residual - res_prev) != 0.0)
+        secant = np.where(moved, (new_residual - res_prev) / np.where(moved, step, 1.0),
+                          slope)
+        ay_prev, res_prev = ay, new_residual
+        if not early:
+            residual, ok = new_residual, turn["ok"]
+            ay = ay - new_residual / secant
+            continue
+        residual = np.where(running, new_residual, residual)
+        ok = np.where(running, turn["ok"], ok)
+        ay = np.where(running, ay - new_residual / secant, ay)
+        running &= ~(np.abs(new_residual) <= SETTLED_STEER * np.abs(target))
+        if not running.any():
             break
-    converged = (np.abs(np.real(residual)) <= 1e-10 * np.abs(np.real(target))) & turn["ok"]
+    converged = (np.abs(np.real(residual)) <= 1e-10 * np.abs(np.real(target))) & ok
     return np.where(converged, 100.0 * ((ay / Vn) / (ay0 / V0) - 1.0), np.nan)
 
 
@@ -398,10 +410,21 @@ def small_load_polynomial(alpha: np.ndarray, gamma: np.ndarray, coeffs: Mapping,
     """
     if degree % 2:
         raise ValueError(f"degree must be even (a Chebyshev node at zero), got {degree}")
+    nodes, inverse = _chebyshev_interpolation(degree)
+    values = _axle_force_change(alpha, gamma, coeffs, sides, half_width * nodes[None, :])
+    values = values / nodes[None, :]
+    # c = V^-1 (dF / s) design by design, as products summed along a contiguous axis: a
+    # design's coefficients do not depend on the designs beside it (a batched solve or
+    # matrix product may order its sums by the batch's size)
+    return (values[:, None, :] * inverse[None, :, :]).sum(axis=2)
+
+
+@functools.cache
+def _chebyshev_interpolation(degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """Return the ``degree`` Chebyshev points of the first kind and the inverse of their
+    Vandermonde matrix ``V[j, k] = s_j^k`` (condition number below 1e4 for degree 10)."""
     nodes = np.cos(np.pi * (np.arange(degree) + 0.5) / degree)
-    change = _axle_force_change(alpha, gamma, coeffs, sides, half_width * nodes[None, :])
-    vandermonde = nodes[:, None] ** np.arange(degree)[None, :]
-    return np.linalg.solve(vandermonde, (change / nodes[None, :]).T).T
+    return nodes, np.linalg.inv(nodes[:, None] ** np.arange(degree)[None, :])
 
 
 def _polynomial_force_change(c: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -465,10 +488,11 @@ def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping
     additive input of the axle's steady-state force (front, rear: the model's inputs
     :data:`BUMP_INPUTS`).
 
-    Blocks of samples where every load change of the population is within
-    :data:`SMALL_LOAD_FRACTION` of its axle's smaller static load (most of the wheel-hop
-    decay after the bump) take the interpolating polynomial of
-    :func:`small_load_polynomial` instead of B.31 itself; inside
+    Samples whose load change is within :data:`SMALL_LOAD_FRACTION` of the axle's
+    smaller static load (most of the wheel-hop decay after the bump) take the
+    interpolating polynomial of :func:`small_load_polynomial` instead of B.31 itself, each
+    sample by its own load change, so that a design's forces are the same whatever designs
+    are evaluated beside it; inside
     :func:`~components.vehicle_metrics.time_response.reference_path` B.31 is evaluated on
     every sample, as before issue 16. ``models``: :func:`axle_force_models` (computed
     when not given).
@@ -484,15 +508,33 @@ def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping
         mdl = models[name]
         for s in range(0, first.shape[1], width):
             block = loads[name][:, s:s + width]
-            if mdl.poly is not None and not block.any():
-                continue  # the polynomial's value at zero load change: exactly zero
-            if mdl.poly is not None and bool(np.all(np.abs(block) <= mdl.half_width)):
-                u[:, s:s + width, col] = _polynomial_force_change(mdl.poly,
-                                                                  block / mdl.half_width)
-            else:
+            if mdl.poly is None:
                 u[:, s:s + width, col] = _axle_force_change(mdl.alpha, mdl.gamma, mdl.coeffs,
                                                             mdl.sides, block)
+                continue
+            if not block.any():
+                continue  # the polynomial's value at zero load change: exactly zero
+            large = np.abs(block) > mdl.half_width
+            if large.all():
+                u[:, s:s + width, col] = _axle_force_change(mdl.alpha, mdl.gamma, mdl.coeffs,
+                                                            mdl.sides, block)
+                continue
+            value = _polynomial_force_change(mdl.poly, block / mdl.half_width)
+            if large.any():
+                # each sample's own choice, so that a design's forces do not depend on
+                # the designs beside it: B.31 on the samples beyond the polynomial's interval
+                rows, cols = np.nonzero(large)
+                value[rows, cols] = _axle_force_change(*_rows_of(mdl, rows), block[rows, cols])
+            u[:, s:s + width, col] = value
     return u
+
+
+def _rows_of(mdl: AxleForceModel, rows: np.ndarray) -> tuple:
+    """Return ``alpha, gamma, coeffs, sides`` of :class:`AxleForceModel` ``mdl`` at the
+    designs ``rows`` (one value per row index, 1-D)."""
+    coeffs = {k: v[rows, 0] if np.ndim(v) else v for k, v in mdl.coeffs.items()}
+    sides = [(fz0[rows, 0], static[rows, 0]) for fz0, static in mdl.sides]
+    return mdl.alpha[rows, 0], mdl.gamma[rows, 0], coeffs, sides
 
 
 FORCE_BOUND_MARGIN = 1e-6

@@ -75,11 +75,12 @@ def simulate_modal_blocks(lam: np.ndarray, V: np.ndarray, B: np.ndarray, u: np.n
     ``q[s + j] = d^j (q[s] + sum_{i=1..j} d^(-i) f[s + i - 1])``,  ``j = 1..L``,
 
     a cumulative sum along the block for every design and mode at once (``d^j`` as a
-    cumulative product, relative error below ``j`` ulps). The block length keeps ``|d|^(-L)`` below
-    ``e^300`` (:data:`BLOCK_EXPONENT`; the terms grow geometrically, so the sum is as
-    accurate as the step-by-step recursion); designs are processed in chunks of similar
-    fastest mode so that a block (:data:`BLOCK_SAMPLES`, :data:`BLOCK_ELEMENTS`) stays in
-    the processor cache. A design with a very fast mode gets short blocks, down to the
+    cumulative product, relative error below ``j`` ulps). The block length keeps
+    ``|d|^(-L)`` below ``e^300`` (:data:`BLOCK_EXPONENT`; the terms grow geometrically, so
+    the sum is as accurate as the step-by-step recursion); designs are processed in
+    chunks of equal block length (:func:`block_lengths`, a function of each design alone)
+    so that a block (:data:`BLOCK_SAMPLES`, :data:`BLOCK_ELEMENTS`) stays in the
+    processor cache. A design with a very fast mode gets short blocks, down to the
     step-by-step recursion in the limit. Only one mode of each conjugate pair is carried
     (:func:`conjugate_modes`).
 
@@ -108,23 +109,42 @@ def simulate_modal_blocks(lam: np.ndarray, V: np.ndarray, B: np.ndarray, u: np.n
     ua = u[:, :, active]  # (N, K, m)
     decay = np.exp(lam * dt)
     complement = -np.expm1(lam * dt)  # 1 - d, to full relative precision
-    rate = np.max(np.abs(np.real(lam)), axis=1) * dt
-    order = np.argsort(rate)  # designs of similar block length together
+    lengths = block_lengths(np.max(np.abs(np.real(lam)), axis=1) * dt, K)
     per_chunk = max(1, BLOCK_ELEMENTS // (modes * BLOCK_SAMPLES))
     y = np.zeros((n, 2, p)) if extremes else np.zeros((n, K, p))
-    for start in range(0, n, per_chunk):
-        rows = order[start:start + per_chunk]
-        fastest = float(rate[rows].max())
-        length = int(BLOCK_EXPONENT / fastest) if fastest > 0.0 else K
-        length = max(1, min(K - 1, BLOCK_SAMPLES, length))
-        chunk = _Chunk(decay[rows], complement[rows], g0[rows], g1[rows], out[rows],
-                       ua[rows], length)
-        if not extremes:
-            y[rows] = _chunk_histories(chunk)
-        else:
-            y[rows] = _chunk_extremes(chunk, beyond[rows][:, active]
-                                      if isinstance(beyond, np.ndarray) else beyond)
+    for length in np.unique(lengths)[::-1]:
+        same = np.flatnonzero(lengths == length)
+        for start in range(0, same.size, per_chunk):
+            rows = same[start:start + per_chunk]
+            chunk = _Chunk(decay[rows], complement[rows], g0[rows], g1[rows], out[rows],
+                           ua[rows], int(length))
+            if not extremes:
+                y[rows] = _chunk_histories(chunk)
+            else:
+                y[rows] = _chunk_extremes(chunk, beyond[rows][:, active]
+                                          if isinstance(beyond, np.ndarray) else beyond)
     return y
+
+
+BLOCK_LENGTH_LADDER = (96, 64, 48, 32, 24, 16, 12, 8, 6, 4, 3, 2, 1)
+"""Block lengths below :data:`BLOCK_SAMPLES` a design can get (steps of about sqrt(2))."""
+
+
+def block_lengths(rate: np.ndarray, K: int) -> np.ndarray:
+    """Return each design's block length from its fastest mode's ``|Re(lambda)| dt``.
+
+    The longest of ``min(K - 1, BLOCK_SAMPLES)`` and :data:`BLOCK_LENGTH_LADDER` that keeps
+    ``|Re(lambda)| dt L`` within :data:`BLOCK_EXPONENT`: a function of the design alone, so
+    that its blocks, and the round-off of its sums, do not depend on the designs simulated
+    beside it.
+    """
+    top = max(1, min(K - 1, BLOCK_SAMPLES))
+    ladder = np.array([top, *(v for v in BLOCK_LENGTH_LADDER if v < top)])
+    with np.errstate(divide="ignore"):
+        allowed = np.where(rate > 0.0, BLOCK_EXPONENT / np.where(rate > 0.0, rate, 1.0),
+                           np.inf)
+    fits = ladder[None, :] <= allowed[:, None]
+    return np.where(fits.any(axis=1), ladder[np.argmax(fits, axis=1)], 1)
 
 
 class _Chunk:
@@ -156,23 +176,32 @@ class _Chunk:
         self.grow = np.cumprod(np.broadcast_to(decay[:, None, :], (n, length, modes)),
                                axis=1)  # d^j
         self.shrink = 1.0 / self.grow
-        self.finite = bool(np.isfinite(self.gains0).all() and np.isfinite(self.gains1).all())
-        # per sample of the chunk (reduced over the designs first: contiguous and fast):
-        # u[k+1] != u[k] somewhere, and u[k] != 0 somewhere
-        steps = (ua[:, 1:] != ua[:, :-1]).any(axis=0).any(axis=1)
-        # the pair (u[k], u[k+1]) differs from the pair before it (pair 0 always "differs")
-        self.changed = np.ones(K - 1, dtype=bool)
-        self.changed[1:] = steps[:-1] | steps[1:] | (not self.finite)
-        nonzero = (ua != 0.0).any(axis=0).any(axis=1)  # (K,)
-        self.zero_pair = ~(nonzero[:-1] | nonzero[1:])
-        # a fixed point needs 1 - d != 0 wherever the forcing is not zero
+        # each design's own blocks of constant input (so that its values do not depend on
+        # the designs beside it): a block starting at sample s of m samples is constant
+        # when no input pair (u[k], u[k+1]) in it differs from the pair before it, and
+        # takes the free response if its input pair is zero (finite gains) or its fixed
+        # point exists (1 - d != 0 wherever the forcing is not zero)
+        finite = (np.isfinite(self.gains0).all(axis=(1, 2))
+                  & np.isfinite(self.gains1).all(axis=(1, 2)))
         forced = (g0 != 0.0).any(axis=1) | (g1 != 0.0).any(axis=1)  # (n, modes)
-        self.fixed_ok = self.finite and bool(np.all((complement != 0.0) | ~forced))
+        fixed_ok = finite & np.all((complement != 0.0) | ~forced, axis=1)
+        steps = (ua[:, 1:] != ua[:, :-1]).any(axis=2)  # (n, K - 1)
+        changed = np.ones((n, K - 1), dtype=bool)  # pair 0 always "differs"
+        changed[:, 1:] = steps[:, :-1] | steps[:, 1:] | ~finite[:, None]
+        nonzero = (ua != 0.0).any(axis=2)  # (n, K)
+        zero_pair = ~(nonzero[:, :-1] | nonzero[:, 1:])  # (n, K - 1)
+        starts = np.arange(0, K - 1, length)
+        padded = np.zeros((n, starts.size * length), dtype=bool)
+        padded[:, :K - 1] = changed
+        later = padded.reshape(n, starts.size, length)[:, :, 1:].any(axis=2)  # after s
+        zero_start = zero_pair[:, starts] & finite[:, None]
+        self.free = ~later & (zero_start | fixed_ok[:, None])  # (n, blocks)
+        self.zero = self.free & zero_start  # free, and from a zero input pair
 
     def take(self, rows: np.ndarray, sample: int) -> None:
         """Keep only the designs ``rows`` (of the current ones) from ``sample`` on."""
         for name in ("decay", "complement", "out", "g0", "g1", "weights", "gains0",
-                     "gains1", "grow", "shrink"):
+                     "gains1", "grow", "shrink", "free", "zero"):
             setattr(self, name, getattr(self, name)[rows])
         self.ua = self.ua[rows, sample - self.offset:]
         self.offset = sample
@@ -181,26 +210,26 @@ class _Chunk:
         """Return the inputs ``u[start:stop]`` of the current designs."""
         return self.ua[:, start - self.offset:stop - self.offset]
 
-    def fixed_point(self, level: np.ndarray) -> np.ndarray:
-        """Return ``q* = f / (1 - d)`` ``(n, 1, modes)`` of a held input ``(n, 1, m)``."""
-        n, modes = self.decay.shape
-        force = np.empty((n, 1, modes), dtype=complex)
-        np.matmul(level, self.gains0 + self.gains1, out=force.view(float))
-        den = self.complement[:, None, :]
+    def fixed_point(self, level: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """Return ``q* = f / (1 - d)`` ``(n, 1, modes)`` of a held input ``(n, 1, m)`` (of
+        the designs ``rows``, default all)."""
+        sel = slice(None) if rows is None else rows
+        modes = self.decay.shape[1]
+        force = np.empty((level.shape[0], 1, modes), dtype=complex)
+        np.matmul(level, self.gains0[sel] + self.gains1[sel], out=force.view(float))
+        den = self.complement[sel, None, :]
         return np.divide(force, den, out=np.zeros_like(force), where=den != 0.0)
 
     def advance(self, q: np.ndarray, s: int, m: int, fb: np.ndarray) -> np.ndarray:
         """Return the modal states at samples ``s + 1 .. s + m`` in ``fb`` from ``q[s]``."""
         fb = fb[:, :m]
         grow = self.grow[:, :m]
-        if not self.changed[s + 1:s + m].any() and (
-                (self.zero_pair[s] and self.finite) or self.fixed_ok):
-            if self.zero_pair[s]:
-                return np.multiply(q, grow, out=fb)
-            fixed = self.fixed_point(self.inputs(s, s + 1))
-            np.multiply(q - fixed, grow, out=fb)
-            fb += fixed
-            return fb
+        block = s // self.length
+        free, zero = self.free[:, block], self.zero[:, block]
+        if zero.all():
+            return np.multiply(q, grow, out=fb)
+        if free.all():
+            return self._free_response(q, s, grow, fb)
         view = fb.view(float)
         np.matmul(self.inputs(s, s + m), self.gains0, out=view)
         view += np.matmul(self.inputs(s + 1, s + m + 1), self.gains1)
@@ -208,7 +237,21 @@ class _Chunk:
         np.cumsum(fb, axis=1, out=fb)
         fb += q
         fb *= grow
+        if free.any():  # those designs' own free responses (the same values alone)
+            rows = np.flatnonzero(free)
+            fb[rows] = self._free_response(q[rows], s, grow[rows], np.empty_like(fb[rows]),
+                                           rows)
         return fb
+
+    def _free_response(self, q: np.ndarray, s: int, grow: np.ndarray, out: np.ndarray,
+                       rows: np.ndarray | None = None) -> np.ndarray:
+        """Return ``q* + d^j (q[s] - q*)`` in ``out``: the response to the input held from
+        sample ``s`` (``q* = 0`` for a zero input, exactly), for the designs ``rows``."""
+        level = self.inputs(s, s + 1)
+        fixed = self.fixed_point(level if rows is None else level[rows], rows)
+        np.multiply(q - fixed, grow, out=out)
+        out += fixed
+        return out
 
 
 def _chunk_histories(c: _Chunk) -> np.ndarray:
