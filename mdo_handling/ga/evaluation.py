@@ -21,8 +21,9 @@ one-row polish step) evaluates a copy of the chunk's last row, as the padding of
 one-rank run does, so every rank makes the same model runs as a one-rank run of
 ``chunk_rows`` rows: ``n_model_runs`` is that count on every rank, and a model counting
 its runs (the ATC's penalty) counts alike everywhere. A row's responses do not depend on
-the rows evaluated beside it (the model is vectorized row by row), so the gathered
-population equals the one-rank evaluation bit for bit.
+the rows evaluated beside it (the model is vectorized row by row; for the vehicle model
+``tests/test_time_response_modal.py`` checks it bit for bit), so the gathered population
+equals the one-rank evaluation bit for bit.
 """
 
 from __future__ import annotations
