@@ -508,14 +508,10 @@ def bump_force_inputs(p: Mapping[str, np.ndarray], axle: Mapping, loads: Mapping
         mdl = models[name]
         for s in range(0, first.shape[1], width):
             block = loads[name][:, s:s + width]
-            if mdl.poly is None:
-                u[:, s:s + width, col] = _axle_force_change(mdl.alpha, mdl.gamma, mdl.coeffs,
-                                                            mdl.sides, block)
-                continue
-            if not block.any():
+            if mdl.poly is not None and not block.any():
                 continue  # the polynomial's value at zero load change: exactly zero
-            large = np.abs(block) > mdl.half_width
-            if large.all():
+            large = None if mdl.poly is None else np.abs(block) > mdl.half_width
+            if large is None or large.all():
                 u[:, s:s + width, col] = _axle_force_change(mdl.alpha, mdl.gamma, mdl.coeffs,
                                                             mdl.sides, block)
                 continue
