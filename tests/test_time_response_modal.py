@@ -321,10 +321,16 @@ def test_a_design_s_outputs_do_not_depend_on_the_designs_beside_it(box):
     chunk): what the MPI split of a population (``mdo_handling.ga.evaluation``) and the
     polish's value from its difference stencil rely on. Each design's own block lengths,
     free-response blocks, polynomial or B.31 per sample, and K16 stop decide its
-    round-off (issue 16)."""
+    round-off (issue 16). The last design's front wheels are overdamped (three times the
+    critical damping): its wheel-hop model has two real modes where the others have one
+    conjugate pair, so the population's modes are padded for the others."""
     from components.vehicle_metrics.model import evaluate
 
-    p = _lhs_population(seed=11, count=40, box=box)
+    p = {k: np.array(v, dtype=float) for k, v in
+         _lhs_population(seed=11, count=40, box=box).items()}
+    stiffness = p["wheel_rate_front"][39] + p["tire_vertical_stiffness"][39]
+    p["shock_damping_front"][39] = 3.0 * 2.0 * np.sqrt(
+        stiffness * p["unsprung_mass_front"][39] / 2.0)
     together = evaluate(p)
     for row in (0, 17, 39):
         alone = evaluate({k: v[row:row + 1] for k, v in p.items()})

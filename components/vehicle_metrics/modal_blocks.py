@@ -79,8 +79,8 @@ def simulate_modal_blocks(lam: np.ndarray, V: np.ndarray, B: np.ndarray, u: np.n
     ``|d|^(-L)`` below ``e^300`` (:data:`BLOCK_EXPONENT`; the terms grow geometrically, so
     the sum is as accurate as the step-by-step recursion); designs are processed in
     chunks of equal block length (:func:`block_lengths`, a function of each design alone)
-    so that a block (:data:`BLOCK_SAMPLES`, :data:`BLOCK_ELEMENTS`) stays in the
-    processor cache. A design with a very fast mode gets short blocks, down to the
+    and equal mode count so that a block (:data:`BLOCK_SAMPLES`, :data:`BLOCK_ELEMENTS`)
+    stays in the processor cache. A design with a very fast mode gets short blocks, down to the
     step-by-step recursion in the limit. Only one mode of each conjugate pair is carried
     (:func:`conjugate_modes`).
 
@@ -101,8 +101,8 @@ def simulate_modal_blocks(lam: np.ndarray, V: np.ndarray, B: np.ndarray, u: np.n
     if active.size == 0 or K < 2:
         return np.zeros((n, 2, p)) if extremes else np.zeros((n, K, p))
     Bm = np.linalg.solve(V, B[:, :, active].astype(complex))
+    kept = np.sum(lam.imag >= 0.0, axis=1)  # each design's modes after conjugate_modes
     lam, Bm, out = conjugate_modes(lam, Bm, np.matmul(C.astype(complex), V))
-    modes = lam.shape[1]
     phi1, phi2 = phi_functions(lam * dt)
     g0 = ((dt * (phi1 - phi2))[:, :, None] * Bm).transpose(0, 2, 1)  # (N, m, modes)
     g1 = ((dt * phi2)[:, :, None] * Bm).transpose(0, 2, 1)
@@ -110,13 +110,18 @@ def simulate_modal_blocks(lam: np.ndarray, V: np.ndarray, B: np.ndarray, u: np.n
     decay = np.exp(lam * dt)
     complement = -np.expm1(lam * dt)  # 1 - d, to full relative precision
     lengths = block_lengths(np.max(np.abs(np.real(lam)), axis=1) * dt, K)
-    per_chunk = max(1, BLOCK_ELEMENTS // (modes * BLOCK_SAMPLES))
     y = np.zeros((n, 2, p)) if extremes else np.zeros((n, K, p))
-    for length in np.unique(lengths)[::-1]:
-        same = np.flatnonzero(lengths == length)
+    # chunks of designs with equal block length and equal mode count, carrying only their
+    # own modes: no padded modes in a design's matrix products (whose sums a product
+    # kernel may split differently for another count)
+    classes = sorted(set(zip(lengths.tolist(), kept.tolist(), strict=True)), reverse=True)
+    for length, width in classes:
+        same = np.flatnonzero((lengths == length) & (kept == width))
+        per_chunk = max(1, BLOCK_ELEMENTS // (max(width, 1) * BLOCK_SAMPLES))
         for start in range(0, same.size, per_chunk):
             rows = same[start:start + per_chunk]
-            chunk = _Chunk(decay[rows], complement[rows], g0[rows], g1[rows], out[rows],
+            chunk = _Chunk(decay[rows, :width], complement[rows, :width],
+                           g0[rows, :, :width], g1[rows, :, :width], out[rows, :, :width],
                            ua[rows], int(length))
             if not extremes:
                 y[rows] = _chunk_histories(chunk)
