@@ -145,6 +145,19 @@ def test_mpirun_without_mpi4py_is_a_clear_error(tmp_path, monkeypatch):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.parametrize("workers, units, starts", [(2, 5, True), (2, 1, False),
+                                                     (1, 5, False)])
+def test_prepare_units_starts_workers_only_for_a_parallel_run(monkeypatch, workers, units,
+                                                               starts):
+    from mdo_handling.parallel import Execution, executing, local, prepare_units
+
+    started = []
+    monkeypatch.setattr(local, "start_fork_server", lambda: started.append(True))
+    with executing(Execution(workers=workers)):
+        prepare_units(units)
+    assert started == ([True] if starts else [])
+
+
 @pytest.mark.parametrize("n,size", [(0, 2), (1, 2), (7, 2), (20, 3), (5, 8), (100, 16)])
 def test_row_slices_cover_the_rows_once_in_order(n, size):
     slices = row_slices(n, size)
@@ -163,6 +176,11 @@ def test_workers_2_gives_the_serial_values(serial, tmp_path, monkeypatch):
     from mdo_handling.progress import Progress
 
     monkeypatch.setattr(Progress, "__call__", lambda self, m: messages.append(m))
+    from mdo_handling.parallel import local
+
+    started, start = [], local.start_fork_server
+    monkeypatch.setattr(local, "start_fork_server",
+                        lambda: (started.append(len(messages)), start())[-1])
     out = api.run_study(study, tmp_path / "w2", profile="micro", quiet=True, workers=2)
     got = json.loads((out / "results.json").read_text(encoding="utf-8"))
     assert got["provenance"]["parallel"] == {"workers": 2, "mpi_ranks": 1}
@@ -170,6 +188,8 @@ def test_workers_2_gives_the_serial_values(serial, tmp_path, monkeypatch):
     # the workers' progress lines reach the parent, tagged with their concept
     assert any(m.startswith("concept 2/2: Lexus (seed") for m in messages)
     assert any(m.startswith("MINI: ") for m in messages)
+    # the workers' fork server started before the reference vehicle was computed
+    assert len(started) == 1 and messages[started[0]].startswith("reference vehicle")
     # the parent wrote each concept's files, and the status lists each concept once
     for name in ("mini", "lexus"):
         assert (out / "concepts" / f"{name}.json").is_file()

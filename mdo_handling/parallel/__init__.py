@@ -15,6 +15,7 @@ communicator by :class:`~mdo_handling.ga.driver.GADriver` itself
 """
 
 from mdo_handling.parallel.execution import Execution, check_workers, current, executing
-from mdo_handling.parallel.units import Unit, run_units
+from mdo_handling.parallel.units import Unit, prepare_units, run_units
 
-__all__ = ["Execution", "Unit", "check_workers", "current", "executing", "run_units"]
+__all__ = ["Execution", "Unit", "check_workers", "current", "executing", "prepare_units",
+           "run_units"]

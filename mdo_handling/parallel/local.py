@@ -74,6 +74,22 @@ def _context() -> Any:
     return ctx
 
 
+def start_fork_server() -> None:
+    """Start the workers' fork server now, without waiting for it.
+
+    Its imports (:data:`PRELOAD`, about 1.5 s) then run on another core while the study
+    does its serial work before the units (the reference vehicle), instead of after it;
+    :func:`run_over_workers` forks its workers from the same server. Without the
+    ``forkserver`` start method (``spawn``) there is nothing to start early.
+    """
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return
+    _context()
+    from multiprocessing import forkserver
+
+    forkserver.ensure_running()
+
+
 def _drain(queue: Any, progress: Callable[[str], None]) -> None:
     while not queue.empty():
         message = queue.get()

@@ -101,6 +101,17 @@ def run_units(units: Sequence[Unit], folder: Any, progress: Callable[[str], None
     return results
 
 
+def prepare_units(n_units: int) -> None:
+    """Get the run's local workers ready for ``n_units`` units while the caller does its
+    serial work before them (:func:`mdo_handling.parallel.local.start_fork_server`);
+    nothing when the units will run serially or over MPI ranks."""
+    settings = current()
+    if settings.comm is None and settings.workers > 1 and n_units > 1:
+        from mdo_handling.parallel.local import start_fork_server
+
+        start_fork_server()
+
+
 def folder_of(folder: Any, unit: Unit) -> Any:
     """The :class:`RunFolder` of ``unit``'s sub-folder of ``folder`` (None without one)."""
     from mdo_handling.runfolder import RunFolder

@@ -85,6 +85,7 @@ def brand_objectives(market_file: str, brands: list[str],
 
 def run(study, folder, progress) -> dict[str, Any]:
     """Design one concept per brand; return the targets, weights and every concept."""
+    from mdo_handling.parallel import prepare_units
     from mdo_handling.study.concept_runs import (
         load_published,
         reference_vehicle_attributes,
@@ -94,6 +95,7 @@ def run(study, folder, progress) -> dict[str, Any]:
 
     sec = study.section
     published = load_published(sec["published"])
+    prepare_units(len(sec["brands"]))  # the workers start while the reference is computed
     progress("reference vehicle: metrics and attributes (case study 1, step one)")
     ref = reference_vehicle_attributes(study.data["design"]["vehicle"])
     objectives = brand_objectives(sec["market"], sec["brands"], ref["attributes"])

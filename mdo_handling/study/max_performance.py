@@ -109,6 +109,7 @@ def first_objective(study) -> dict[str, Any]:
 
 def run(study, folder, progress) -> dict[str, Any]:
     """Design one concept per weight set."""
+    from mdo_handling.parallel import prepare_units
     from mdo_handling.study.concept_runs import (
         load_published,
         reference_vehicle_attributes,
@@ -117,8 +118,9 @@ def run(study, folder, progress) -> dict[str, Any]:
     )
 
     sec = study.section
-    weight_sets(sec)  # unknown set names fail before any model run
+    sets = weight_sets(sec)  # unknown set names fail before any model run
     published = load_published(sec["published"])
+    prepare_units(len(sets))  # the workers start while the reference is computed
     progress("reference vehicle: metrics and attributes")
     ref = reference_vehicle_attributes(study.data["design"]["vehicle"])
     objectives = objectives_of(study, ref["attributes"])
