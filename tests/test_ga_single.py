@@ -3,6 +3,7 @@
 import itertools
 
 import numpy as np
+import openmdao.api as om
 import pytest
 
 from mdo_handling.ga import GADriver, run_ga
@@ -213,3 +214,91 @@ def test_polish_relative_ftol_stops_independently_of_the_objective_size(relative
         assert ends[1e-7] > 0.05
     else:
         assert ends[1e-7] < 1e-3
+
+
+# the bounds of four of the vehicle element's level-1 variables (steering ratio, relaxation
+# length, tire a3, a damper), a coupled quadratic bowl with its minimum inside them
+SCALED_XL = np.array([0.3, 13.3, 1936.0, 100.0])
+SCALED_XU = np.array([0.8, 39.9, 2904.0, 450.0])
+SCALED_OPT = np.array([0.62, 31.0, 2250.0, 180.0])
+SCALED_HESSIAN = np.array([[1.0, 0.3, 0.0, 0.0], [0.3, 1.0, 0.2, 0.0],
+                           [0.0, 0.2, 1.0, 0.4], [0.0, 0.0, 0.4, 1.0]])
+
+
+def _bowl(x):
+    """``d A d``, ``d = (x - x*) / (xu - xl)``: the range-normalized quadratic, f* = 0."""
+    d = (np.atleast_2d(x) - SCALED_OPT) / (SCALED_XU - SCALED_XL)
+    return np.einsum("ni,ij,nj->n", d, SCALED_HESSIAN, d)
+
+
+class _BowlComp(om.ExplicitComponent):
+    def initialize(self):
+        self.options.declare("vec_size", types=int)
+
+    def setup(self):
+        n = self.options["vec_size"]
+        self.add_input("x", np.tile(SCALED_OPT, (n, 1)))
+        self.add_output("f", np.zeros(n))
+        self.declare_partials("f", "x", rows=np.repeat(np.arange(n), 4),
+                              cols=np.arange(4 * n))
+
+    def compute(self, inputs, outputs):
+        outputs["f"] = _bowl(inputs["x"])
+
+    def compute_partials(self, inputs, partials):
+        span = SCALED_XU - SCALED_XL
+        d = (inputs["x"] - SCALED_OPT) / span
+        partials["f", "x"] = (2.0 * d @ SCALED_HESSIAN / span).ravel()
+
+
+def test_polish_works_on_the_variables_scaled_by_their_bounds():
+    """A GA of two generations leaves the design far from the bowl's minimum; SLSQP polishes
+    it to the closed-form minimum (within SLSQP's absolute ftol of 1e-6) in 20 iterations
+    because it works on the unit box. On the
+    raw variables (spans 0.5 to 968) scipy's SLSQP from the same start and with the same
+    forward differences stops, "successfully", at f > 1e-3 (checked here beside it)."""
+    from scipy.optimize import Bounds, minimize
+
+    from mdo_handling.ga.polish import UnitBox
+
+    pop = 8
+    drv = GADriver(vectorized=True, pop_size=pop, max_gen=2, seed=5, disp=False,
+                   polish_method="SLSQP", polish_maxiter=20)
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("p", _BowlComp(vec_size=pop))
+    prob.model.add_design_var("p.x", lower=np.tile(SCALED_XL, (pop, 1)),
+                              upper=np.tile(SCALED_XU, (pop, 1)))
+    prob.model.add_objective("p.f")
+    prob.driver = drv
+    prob.setup()
+    prob.run_driver()
+    res = drv.ga_result
+    start = res.polish["f_before"]
+    assert start > 1e-3 and res.polish["accepted"]
+    assert res.best_f[0] < 1e-6  # SLSQP's ftol, 1e-6, is absolute
+    assert np.allclose(res.best_design["p.x"][0], SCALED_OPT,
+                       rtol=0.0, atol=1e-3 * float(np.max(SCALED_XU - SCALED_XL)))
+
+    def gradient(x, h=1e-6):  # the polish's forward differences
+        step = h * np.maximum(1.0, np.abs(x))
+        return (_bowl(x + np.diag(step)) - _bowl(x)[0]) / step
+
+    x0 = np.array([0.5, 20.0, 2800.0, 400.0])
+    raw = minimize(lambda x: _bowl(x)[0], x0, jac=gradient, method="SLSQP",
+                   bounds=Bounds(SCALED_XL, SCALED_XU), options={"maxiter": 20})
+    box = UnitBox(SCALED_XL, SCALED_XU)
+    unit = minimize(lambda s: _bowl(box.to_x(s))[0], box.to_s(x0),
+                    jac=lambda s: gradient(box.to_x(s)) * box.span, method="SLSQP",
+                    bounds=box.bounds, options={"maxiter": 20})
+    assert raw.success and raw.fun > 1e-3
+    assert unit.fun < 1e-8
+
+
+def test_unit_box_maps_the_bounds_onto_0_1_and_holds_a_fixed_variable():
+    from mdo_handling.ga.polish import UnitBox
+
+    box = UnitBox([0.3, -2.0, 5.0], [0.8, 2.0, 5.0])
+    assert np.allclose(box.to_x([0.0, 0.0, 0.0]), [0.3, -2.0, 5.0])
+    assert np.allclose(box.to_x([1.0, 0.75, 0.0]), [0.8, 1.0, 5.0])
+    assert np.allclose(box.to_s(box.to_x([0.2, 0.4, 0.0])), [0.2, 0.4, 0.0])
+    assert list(box.bounds.lb) == [0.0, 0.0, 0.0] and list(box.bounds.ub) == [1.0, 1.0, 0.0]

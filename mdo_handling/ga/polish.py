@@ -5,6 +5,14 @@ remedy of DESIGN.md §5). The polished design is accepted only if it is feasible
 objective is lower than the GA's best. Gradients for gradient-based methods are forward
 differences evaluated as one batch: with a vectorized model the ``n_var + 1`` stencil
 points fill one model run.
+
+The method works on the variables mapped onto the unit box by their bounds
+(:class:`UnitBox`, ``x = xl + s (xu - xl)``), the scaling by transformation of variables
+of Gill, Murray and Wright, "Practical Optimization" (1981), sec. 8.7, and Nocedal and
+Wright, "Numerical Optimization" (2nd ed.), sec. 2.2. SLSQP's and L-BFGS-B's quasi-Newton
+matrices start from the identity, so on raw variables whose ranges differ by orders of
+magnitude (the vehicle element's steering ratio spans 0.5, its tire ``a3`` 968 N/deg)
+their first steps follow the widest variable and the search needs many more iterations.
 """
 
 from __future__ import annotations
@@ -57,6 +65,28 @@ class PolishResult:
     n_evaluations: int
     message: str
     x: np.ndarray
+
+
+class UnitBox:
+    """The affine map of the box ``[xl, xu]`` onto ``[0, 1]`` per variable.
+
+    A variable with ``xu == xl`` keeps a unit scale and the bounds ``[0, 0]`` (it is held).
+    """
+
+    def __init__(self, xl, xu):
+        self.xl = np.asarray(xl, dtype=float)
+        xu = np.asarray(xu, dtype=float)
+        free = xu > self.xl
+        self.span = np.where(free, xu - self.xl, 1.0)
+        self.bounds = Bounds(np.zeros_like(self.span), free.astype(float))
+
+    def to_x(self, s) -> np.ndarray:
+        """The design of unit-box coordinates ``s``."""
+        return self.xl + np.asarray(s, dtype=float) * self.span
+
+    def to_s(self, x) -> np.ndarray:
+        """The unit-box coordinates of design ``x``."""
+        return (np.asarray(x, dtype=float) - self.xl) / self.span
 
 
 class _CachedModel:
@@ -117,6 +147,7 @@ def polish(evaluator: ModelEvaluator, x0, f0: float, xl, xu, method: str, maxite
     """
     n0 = evaluator.n_evaluations
     model = _CachedModel(evaluator, np.asarray(xl), np.asarray(xu), fd_step)
+    box = UnitBox(xl, xu)
     use_grad = method in GRADIENT_METHODS
     options: dict = {"maxiter": maxiter}
     scale = 1.0
@@ -124,31 +155,33 @@ def polish(evaluator: ModelEvaluator, x0, f0: float, xl, xu, method: str, maxite
         scale = 1.0 / max(abs(float(f0)), np.finfo(float).tiny)
         if method in RELATIVE_FTOL_METHODS:
             options["ftol"] = relative_ftol
-    kwargs: dict = {"method": method, "bounds": Bounds(xl, xu), "options": options}
-    if use_grad:
-        kwargs["jac"] = lambda x: scale * model.gradients(x)[0]
+    kwargs: dict = {"method": method, "bounds": box.bounds, "options": options}
+    if use_grad:  # d/ds = d/dx * (xu - xl): the stencil steps stay those of x
+        kwargs["jac"] = lambda s: scale * model.gradients(box.to_x(s))[0] * box.span
     lay = evaluator.layout
     if method in CONSTRAINED_METHODS:
         cons = []
         if lay.n_ieq:
-            c = {"type": "ineq", "fun": lambda x: -model.at(x).G[0, :-1]}
+            c = {"type": "ineq", "fun": lambda s: -model.at(box.to_x(s)).G[0, :-1]}
             if use_grad:
-                c["jac"] = lambda x: -model.gradients(x)[1]
+                c["jac"] = lambda s: -model.gradients(box.to_x(s))[1] * box.span
             cons.append(c)
         if lay.n_eq:
-            c = {"type": "eq", "fun": lambda x: model.at(x).H[0]}
+            c = {"type": "eq", "fun": lambda s: model.at(box.to_x(s)).H[0]}
             if use_grad:
-                c["jac"] = lambda x: model.gradients(x)[2]
+                c["jac"] = lambda s: model.gradients(box.to_x(s))[2] * box.span
             cons.append(c)
         if cons:
             kwargs["constraints"] = cons
-    def objective(x) -> float:
+
+    def objective(s) -> float:
+        x = box.to_x(s)
         if method in STENCIL_WITH_VALUE_METHODS:
             model.gradients(x)  # the value is the stencil's first row: one model run
         return scale * float(model.at(x).F[0, 0])
 
-    res = minimize(objective, np.asarray(x0, dtype=float), **kwargs)
-    x = np.clip(res.x, xl, xu)
+    res = minimize(objective, box.to_s(x0), **kwargs)
+    x = np.clip(box.to_x(res.x), xl, xu)
     ev = model.at(x)
     feasible = is_feasible(ev, ieq_tol, eq_tol)
     f_after = float(ev.F[0, 0])
