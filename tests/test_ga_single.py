@@ -251,19 +251,10 @@ class _BowlComp(om.ExplicitComponent):
         partials["f", "x"] = (2.0 * d @ SCALED_HESSIAN / span).ravel()
 
 
-def test_polish_works_on_the_variables_scaled_by_their_bounds():
-    """A GA of two generations leaves the design far from the bowl's minimum; SLSQP polishes
-    it to the closed-form minimum (within SLSQP's absolute ftol of 1e-6) in 20 iterations
-    because it works on the unit box. On the
-    raw variables (spans 0.5 to 968) scipy's SLSQP from the same start and with the same
-    forward differences stops, "successfully", at f > 1e-3 (checked here beside it)."""
-    from scipy.optimize import Bounds, minimize
-
-    from mdo_handling.ga.polish import UnitBox
-
+def _bowl_polish(scaling: str):
     pop = 8
     drv = GADriver(vectorized=True, pop_size=pop, max_gen=2, seed=5, disp=False,
-                   polish_method="SLSQP", polish_maxiter=20)
+                   polish_method="SLSQP", polish_maxiter=20, polish_scaling=scaling)
     prob = om.Problem(reports=False)
     prob.model.add_subsystem("p", _BowlComp(vec_size=pop))
     prob.model.add_design_var("p.x", lower=np.tile(SCALED_XL, (pop, 1)),
@@ -272,11 +263,24 @@ def test_polish_works_on_the_variables_scaled_by_their_bounds():
     prob.driver = drv
     prob.setup()
     prob.run_driver()
-    res = drv.ga_result
-    start = res.polish["f_before"]
-    assert start > 1e-3 and res.polish["accepted"]
-    assert res.best_f[0] < 1e-6  # SLSQP's ftol, 1e-6, is absolute
-    assert np.allclose(res.best_design["p.x"][0], SCALED_OPT,
+    return drv.ga_result
+
+
+def test_polish_scaling_bounds_reaches_the_optimum_the_raw_variables_miss():
+    """A GA of two generations leaves the design far from the bowl's minimum. With
+    ``polish_scaling="bounds"`` SLSQP polishes it to the closed-form minimum (within its
+    absolute ftol of 1e-6) in 20 iterations; on the raw variables (spans 0.5 to 968, the
+    default) it stops, "successfully", at f = 0.011 from the same GA design. SciPy's SLSQP
+    beside it, from one start with the same forward differences, does the same."""
+    from scipy.optimize import minimize
+
+    from mdo_handling.ga.polish import UnitBox
+
+    raw, unit = _bowl_polish("none"), _bowl_polish("bounds")
+    assert raw.polish["f_before"] == unit.polish["f_before"] > 1e-3  # the same GA
+    assert raw.best_f[0] > 1e-3
+    assert unit.polish["accepted"] and unit.best_f[0] < 1e-6
+    assert np.allclose(unit.best_design["p.x"][0], SCALED_OPT,
                        rtol=0.0, atol=1e-3 * float(np.max(SCALED_XU - SCALED_XL)))
 
     def gradient(x, h=1e-6):  # the polish's forward differences
@@ -284,14 +288,15 @@ def test_polish_works_on_the_variables_scaled_by_their_bounds():
         return (_bowl(x + np.diag(step)) - _bowl(x)[0]) / step
 
     x0 = np.array([0.5, 20.0, 2800.0, 400.0])
-    raw = minimize(lambda x: _bowl(x)[0], x0, jac=gradient, method="SLSQP",
-                   bounds=Bounds(SCALED_XL, SCALED_XU), options={"maxiter": 20})
-    box = UnitBox(SCALED_XL, SCALED_XU)
-    unit = minimize(lambda s: _bowl(box.to_x(s))[0], box.to_s(x0),
-                    jac=lambda s: gradient(box.to_x(s)) * box.span, method="SLSQP",
-                    bounds=box.bounds, options={"maxiter": 20})
-    assert raw.success and raw.fun > 1e-3
-    assert unit.fun < 1e-8
+    ends = {}
+    for scaled in (False, True):
+        box = UnitBox(SCALED_XL, SCALED_XU, scaled=scaled)
+        res = minimize(lambda s, b=box: _bowl(b.to_x(s))[0], box.to_s(x0),
+                       jac=lambda s, b=box: b.gradient(gradient(b.to_x(s))),
+                       method="SLSQP", bounds=box.bounds, options={"maxiter": 20})
+        assert res.success
+        ends[scaled] = res.fun
+    assert ends[False] > 1e-3 and ends[True] < 1e-8
 
 
 def test_unit_box_maps_the_bounds_onto_0_1_and_holds_a_fixed_variable():
@@ -302,3 +307,11 @@ def test_unit_box_maps_the_bounds_onto_0_1_and_holds_a_fixed_variable():
     assert np.allclose(box.to_x([1.0, 0.75, 0.0]), [0.8, 1.0, 5.0])
     assert np.allclose(box.to_s(box.to_x([0.2, 0.4, 0.0])), [0.2, 0.4, 0.0])
     assert list(box.bounds.lb) == [0.0, 0.0, 0.0] and list(box.bounds.ub) == [1.0, 1.0, 0.0]
+    raw = UnitBox([0.3, -2.0], [0.8, 2.0], scaled=False)  # the identity on the raw variables
+    assert np.array_equal(raw.to_x([0.5, 1.5]), [0.5, 1.5])
+    assert list(raw.bounds.lb) == [0.3, -2.0] and list(raw.bounds.ub) == [0.8, 2.0]
+
+
+def test_an_unknown_polish_scaling_is_refused_naming_the_choices():
+    with pytest.raises(ValueError, match="polish_scaling"):
+        GADriver(polish_scaling="log")

@@ -154,6 +154,25 @@ def test_every_atc_setting_reaches_the_vehicle_driver():
     assert prob.driver.options["balance_factor"] == 1.5 and prob.driver.options["w_min"] == 0.01
 
 
+@pytest.mark.parametrize("scaling", ["none", "bounds"])
+def test_the_ga_polish_scaling_reaches_both_level_1_polishes(scaling):
+    """``design.ga.polish_scaling`` sets the free variables' polish and the targets' step."""
+    sec = expand_section({"vehicle": str(VEHICLE), "ga": {"polish": "SLSQP",
+                                                          "polish_scaling": scaling}})
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*with units of 'unitless'")
+        prob = VehicleDesignSetup(sec, BMW).problem(seed=5)
+    top = prob.driver.options["subsolver"]
+    assert top.local.ga_options["polish_scaling"] == scaling
+    assert top.targets.ga_options["polish_scaling"] == scaling
+    assert top.local.make_driver().options["polish_scaling"] == scaling
+
+
+def test_an_unknown_polish_scaling_names_the_key_and_the_choices():
+    with pytest.raises(StudyError, match="polish_scaling"):
+        expand_section({"vehicle": str(VEHICLE), "ga": {"polish_scaling": "log"}})
+
+
 def test_hierarchy_has_one_vehicle_and_two_elements_per_axle(both_axles):
     h = both_axles.hierarchy
     assert [[e.name for e in lv] for lv in h.levels] == [

@@ -45,7 +45,7 @@ from mdo_handling.ga.archive import Archive
 from mdo_handling.ga.engine import ArrayGA, AverageRelativeChange, PymooEngine
 from mdo_handling.ga.evaluation import ModelEvaluator
 from mdo_handling.ga.layout import GenomeLayout
-from mdo_handling.ga.polish import polish
+from mdo_handling.ga.polish import SCALINGS, polish
 from mdo_handling.ga.results import GAResult, first_front, write_run_folder
 from mdo_handling.progress import report_generation
 
@@ -169,6 +169,10 @@ class GADriver(Driver):
                "minimizes the objective divided by |f| of the GA's best and stops when it "
                "improves by less than this (SLSQP's and L-BFGS-B's ftol), so the stop no "
                "longer depends on the objective's magnitude (ga.polish.polish).")
+        d("polish_scaling", default="none", values=SCALINGS,
+          desc="'none': the polish works on the raw variables; 'bounds': on the unit box "
+               "of their bounds (ga.polish.UnitBox), for variables of very different "
+               "ranges.")
         d("run_folder", default=None, allow_none=True,
           desc="Folder for ga_history.csv, ga_pareto.csv and ga_best.json.")
         d("disp", default=True, types=bool, desc="Print one progress line per generation "
@@ -371,7 +375,8 @@ class GADriver(Driver):
             x0 = result.population_x[0]
             pres = polish(evaluator, x0, float(result.best_f[0]), layout.xl, layout.xu,
                           opts["polish_method"], opts["polish_maxiter"], tol, EQUALITY_TOL,
-                          relative_ftol=opts["polish_relative_ftol"])
+                          relative_ftol=opts["polish_relative_ftol"],
+                          scaling=opts["polish_scaling"])
             result.polish = {k: v for k, v in vars(pres).items() if k != "x"}
             result.n_evaluations = evaluator.n_evaluations
             if pres.accepted:

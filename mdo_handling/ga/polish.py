@@ -6,13 +6,15 @@ objective is lower than the GA's best. Gradients for gradient-based methods are 
 differences evaluated as one batch: with a vectorized model the ``n_var + 1`` stencil
 points fill one model run.
 
-The method works on the variables mapped onto the unit box by their bounds
-(:class:`UnitBox`, ``x = xl + s (xu - xl)``), the scaling by transformation of variables
-of Gill, Murray and Wright, "Practical Optimization" (1981), sec. 8.7, and Nocedal and
-Wright, "Numerical Optimization" (2nd ed.), sec. 2.2. SLSQP's and L-BFGS-B's quasi-Newton
-matrices start from the identity, so on raw variables whose ranges differ by orders of
-magnitude (the vehicle element's steering ratio spans 0.5, its tire ``a3`` 968 N/deg)
-their first steps follow the widest variable and the search needs many more iterations.
+With ``scaling="bounds"`` the method works on the variables mapped onto the unit box by
+their bounds (:class:`UnitBox`, ``x = xl + s (xu - xl)``), the scaling by transformation of
+variables of Gill, Murray and Wright, "Practical Optimization" (1981), sec. 8.7, and Nocedal
+and Wright, "Numerical Optimization" (2nd ed.), sec. 2.2. SLSQP's and L-BFGS-B's
+quasi-Newton matrices start from the identity, so on raw variables whose ranges differ by
+orders of magnitude (the vehicle element's steering ratio spans 0.5, its tire ``a3`` 968
+N/deg) their first steps follow the widest variable and they stop far from the optimum.
+The default, ``"none"``, keeps the raw variables (the shipped studies' setting:
+docs/performance.md, section 12, gives what the scaling changes in them).
 """
 
 from __future__ import annotations
@@ -67,26 +69,42 @@ class PolishResult:
     x: np.ndarray
 
 
+SCALINGS = ("none", "bounds")
+"""Variables the polish's method works on: the raw ones, or the unit box of the bounds."""
+
+
 class UnitBox:
     """The affine map of the box ``[xl, xu]`` onto ``[0, 1]`` per variable.
 
     A variable with ``xu == xl`` keeps a unit scale and the bounds ``[0, 0]`` (it is held).
+    ``scaled=False`` is the identity on the raw variables, bounds ``[xl, xu]``.
     """
 
-    def __init__(self, xl, xu):
-        self.xl = np.asarray(xl, dtype=float)
+    def __init__(self, xl, xu, scaled: bool = True):
+        xl = np.asarray(xl, dtype=float)
         xu = np.asarray(xu, dtype=float)
-        free = xu > self.xl
-        self.span = np.where(free, xu - self.xl, 1.0)
-        self.bounds = Bounds(np.zeros_like(self.span), free.astype(float))
+        self.scaled = scaled
+        if scaled:
+            free = xu > xl
+            self.xl, self.span = xl, np.where(free, xu - xl, 1.0)
+            self.bounds = Bounds(np.zeros_like(self.span), free.astype(float))
+        else:
+            self.xl, self.span = np.zeros_like(xl), np.ones_like(xl)
+            self.bounds = Bounds(xl, xu)
 
     def to_x(self, s) -> np.ndarray:
-        """The design of unit-box coordinates ``s``."""
-        return self.xl + np.asarray(s, dtype=float) * self.span
+        """The design of coordinates ``s``."""
+        s = np.asarray(s, dtype=float)
+        return self.xl + s * self.span if self.scaled else s
 
     def to_s(self, x) -> np.ndarray:
-        """The unit-box coordinates of design ``x``."""
-        return (np.asarray(x, dtype=float) - self.xl) / self.span
+        """The coordinates of design ``x``."""
+        x = np.asarray(x, dtype=float)
+        return (x - self.xl) / self.span if self.scaled else x
+
+    def gradient(self, g) -> np.ndarray:
+        """A gradient in ``x`` (last axis the variables) as one in ``s``."""
+        return g * self.span if self.scaled else g
 
 
 class _CachedModel:
@@ -132,7 +150,7 @@ def is_feasible(ev: Evaluation, ieq_tol: float, eq_tol: float) -> bool:
 
 def polish(evaluator: ModelEvaluator, x0, f0: float, xl, xu, method: str, maxiter: int,
            ieq_tol: float, eq_tol: float, fd_step: float = 1e-6,
-           relative_ftol: float | None = None) -> PolishResult:
+           relative_ftol: float | None = None, scaling: str = "none") -> PolishResult:
     """Minimize the first objective from ``x0`` with ``scipy.optimize.minimize``.
 
     Constraints are handed to methods in :data:`CONSTRAINED_METHODS` (``g <= 0`` becomes
@@ -144,10 +162,15 @@ def polish(evaluator: ModelEvaluator, x0, f0: float, xl, xu, method: str, maxite
     ATC child tracking its targets, at gaps of about 1 %), and L-BFGS-B's is relative to
     ``max(|f|, 1)``; on the objective scaled by its starting value both stop at the same
     relative improvement whatever the objective's magnitude. The argmin is unchanged.
+
+    ``scaling`` (:data:`SCALINGS`): ``"bounds"`` runs the method on the unit box of the
+    bounds (:class:`UnitBox`; the forward-difference steps stay those of ``x``).
     """
+    if scaling not in SCALINGS:
+        raise ValueError(f"polish scaling {scaling!r}: expected one of {SCALINGS}")
     n0 = evaluator.n_evaluations
     model = _CachedModel(evaluator, np.asarray(xl), np.asarray(xu), fd_step)
-    box = UnitBox(xl, xu)
+    box = UnitBox(xl, xu, scaled=scaling == "bounds")
     use_grad = method in GRADIENT_METHODS
     options: dict = {"maxiter": maxiter}
     scale = 1.0
@@ -157,19 +180,19 @@ def polish(evaluator: ModelEvaluator, x0, f0: float, xl, xu, method: str, maxite
             options["ftol"] = relative_ftol
     kwargs: dict = {"method": method, "bounds": box.bounds, "options": options}
     if use_grad:  # d/ds = d/dx * (xu - xl): the stencil steps stay those of x
-        kwargs["jac"] = lambda s: scale * model.gradients(box.to_x(s))[0] * box.span
+        kwargs["jac"] = lambda s: scale * box.gradient(model.gradients(box.to_x(s))[0])
     lay = evaluator.layout
     if method in CONSTRAINED_METHODS:
         cons = []
         if lay.n_ieq:
             c = {"type": "ineq", "fun": lambda s: -model.at(box.to_x(s)).G[0, :-1]}
             if use_grad:
-                c["jac"] = lambda s: -model.gradients(box.to_x(s))[1] * box.span
+                c["jac"] = lambda s: -box.gradient(model.gradients(box.to_x(s))[1])
             cons.append(c)
         if lay.n_eq:
             c = {"type": "eq", "fun": lambda s: model.at(box.to_x(s)).H[0]}
             if use_grad:
-                c["jac"] = lambda s: model.gradients(box.to_x(s))[2] * box.span
+                c["jac"] = lambda s: box.gradient(model.gradients(box.to_x(s))[2])
             cons.append(c)
         if cons:
             kwargs["constraints"] = cons

@@ -48,6 +48,13 @@ GA_SECTION = s.section({
                        "its forward-difference gradient fills one population run.",
                        default="none", choices=["none", "SLSQP", "L-BFGS-B"]),
     "polish_maxiter": s.integer("Iterations of the polish.", default=20, minimum=1),
+    "polish_scaling": s.string(
+        "Variables the level-1 polishes (the free variables' and the targets' step) work "
+        "on: 'none', the raw ones; 'bounds', the unit box of their bounds, for variables "
+        "of very different ranges (the steering ratio spans 0.5, the tire's a3 968 N/deg). "
+        "'bounds' halves brand_concepts' ATC iterations but changes the cascade's paths "
+        "elsewhere (docs/performance.md, section 12).", default="none",
+        choices=["none", "bounds"]),
     "targets": s.string(
         "How level 1 moves its targets. 'gradient': the GA searches the free variables with "
         "the targets held, then a bounded L-BFGS-B step (forward differences in one "

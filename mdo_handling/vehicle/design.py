@@ -540,14 +540,14 @@ class VehicleDesignSetup:
             pop_size=int(ga["pop_size"]), max_gen=int(ga["max_generations"]),
             ftol=float(ga["function_tolerance"]), stall_generations=int(ga["stall_generations"]),
             polish_method=polish, polish_maxiter=int(ga["polish_maxiter"]),
-            warm_start_radius=ga["warm_start_radius"],
+            polish_scaling=ga["polish_scaling"], warm_start_radius=ga["warm_start_radius"],
             carry_population=bool(ga["carry_population"]) and ga["targets"] != "genome")
         if ga["targets"] != "genome":
             n_targets = len(self.cascaded)
             if ga["targets"] == "gradient":
                 step = GASubSolver(pop_size=n_targets + 1, max_gen=1, polish_method="L-BFGS-B",
                                    polish_maxiter=int(ga["target_maxiter"]),
-                                   warm_start_radius=0.0)
+                                   polish_scaling=ga["polish_scaling"], warm_start_radius=0.0)
             else:
                 step = GASubSolver(pop_size=max(int(ga["pop_size"]), n_targets + 1),
                                    max_gen=int(ga["target_generations"]),
@@ -555,6 +555,7 @@ class VehicleDesignSetup:
                                    stall_generations=int(ga["stall_generations"]),
                                    polish_method="L-BFGS-B",
                                    polish_maxiter=int(ga["target_maxiter"]),
+                                   polish_scaling=ga["polish_scaling"],
                                    warm_start_radius=ga["warm_start_radius"])
             top = BlockSubSolver(local=top, targets=step)
         lv2 = sec["level2"]
