@@ -35,6 +35,10 @@ design:
     # one population run): the GA finds the basin, the polish the corner of Eq. 5's kinks
     polish: SLSQP
     polish_maxiter: 20
+    # polish_scaling: bounds would run the polishes on the unit box of the bounds (the
+    # steering ratio spans 0.5, the tire's a3 968 N/deg): 2-4 ATC iterations per concept
+    # instead of 2-10, 30-42 s on seeds 0-2. It is not the default because other studies'
+    # cascades then take worse paths (docs/performance.md, section 12).
   atc:
     max_iter: 15
     # The cascade of issue 13: level 1 by blocks (the GA, then SLSQP, on the free variables
