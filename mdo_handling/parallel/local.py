@@ -77,7 +77,7 @@ def _context() -> Any:
 def start_fork_server() -> None:
     """Start the workers' fork server now, without waiting for it.
 
-    Its imports (:data:`PRELOAD`, about 1.5 s) then run on another core while the study
+    Its imports (:data:`PRELOAD`, about 1.3 s) then run on another core while the study
     does its serial work before the units (the reference vehicle), instead of after it;
     :func:`run_over_workers` forks its workers from the same server. Without the
     ``forkserver`` start method (``spawn``) there is nothing to start early.
