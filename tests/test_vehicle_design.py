@@ -168,9 +168,55 @@ def test_the_ga_polish_scaling_reaches_both_level_1_polishes(scaling):
     assert top.local.make_driver().options["polish_scaling"] == scaling
 
 
-def test_an_unknown_polish_scaling_names_the_key_and_the_choices():
-    with pytest.raises(StudyError, match="polish_scaling"):
-        expand_section({"vehicle": str(VEHICLE), "ga": {"polish_scaling": "log"}})
+@pytest.mark.parametrize("scaling", ["none", "bounds"])
+def test_the_level_2_polish_scaling_reaches_every_element_polish(scaling):
+    """``design.level2.polish_scaling`` sets the kinematics and compliance elements' GA
+    polish, independently of the level-1 key."""
+    sec = expand_section({"vehicle": str(VEHICLE), "level2": {"polish_scaling": scaling}})
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*with units of 'unitless'")
+        prob = VehicleDesignSetup(sec, BMW).problem(seed=5)
+    subs = prob.driver.options["element_subsolvers"]
+    assert sorted(subs) == ["compliance_front", "kinematics_front"]
+    for sub in subs.values():
+        assert sub.ga_options["polish_scaling"] == scaling
+        assert sub.make_driver().options["polish_scaling"] == scaling
+    assert prob.driver.options["subsolver"].local.ga_options["polish_scaling"] == "none"
+
+
+def test_the_all_in_one_polish_scaling_reaches_its_ga_driver(monkeypatch):
+    """``design.all_in_one.polish_scaling`` is the all-in-one GADriver's option."""
+    from mdo_handling.vehicle import all_in_one
+
+    built = []
+
+    def first_problem(*args, **kwargs):
+        built.append(all_in_one.all_in_one_problem.__wrapped__(*args, **kwargs))
+        raise KeyboardInterrupt  # stop before the GA runs
+
+    first_problem.__wrapped__ = all_in_one.all_in_one_problem
+    monkeypatch.setattr(all_in_one, "all_in_one_problem", first_problem)
+    sec = {"vehicle": str(VEHICLE), "method": "all_in_one",
+           "all_in_one": {"polish_scaling": "bounds", "pop_size": 4}}
+    with warnings.catch_warnings(), pytest.raises(KeyboardInterrupt):
+        warnings.filterwarnings("ignore", message=".*with units of 'unitless'")
+        all_in_one.run_all_in_one(sec, BMW, seed=1, base_dir=VEHICLE.parent)
+    assert built[0].driver.options["polish_scaling"] == "bounds"
+    assert built[0].driver.options["polish_method"] == "SLSQP"
+
+
+def test_the_study_keys_offer_the_polish_scalings_the_ga_knows():
+    from mdo_handling.ga.polish import SCALINGS
+    from mdo_handling.study.design_section import POLISH_SCALINGS
+
+    assert tuple(POLISH_SCALINGS) == SCALINGS
+
+
+@pytest.mark.parametrize("section", ["ga", "level2", "all_in_one"])
+def test_an_unknown_polish_scaling_names_the_key_and_the_choices(section):
+    with pytest.raises(StudyError, match=rf"design\.{section}\.polish_scaling: "
+                       r"value 'log' is not allowed; allowed: none, bounds"):
+        expand_section({"vehicle": str(VEHICLE), section: {"polish_scaling": "log"}})
 
 
 def test_hierarchy_has_one_vehicle_and_two_elements_per_axle(both_axles):

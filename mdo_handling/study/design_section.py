@@ -29,6 +29,20 @@ CASE_STUDY_1_FREE = TABLE_22_FREE
 """The 21 variables Table 22 leaves free (case study 1: steering, tire, front suspension)."""
 
 
+POLISH_SCALINGS = ["none", "bounds"]
+"""The values of the ``polish_scaling`` keys: :data:`mdo_handling.ga.polish.SCALINGS`
+(spelled out here so that parsing a study does not import scipy.optimize)."""
+
+
+def polish_scaling_key(polishes: str, ranges: str) -> s.Field:
+    """The ``polish_scaling`` key of a section: the variables ``polishes`` work on."""
+    return s.string(
+        f"Variables {polishes} work on: 'none', the raw ones; 'bounds', the unit box of "
+        f"their bounds, for variables of very different ranges ({ranges}). The shipped "
+        "studies' measurements of both are in docs/performance.md, section 12.",
+        default="none", choices=POLISH_SCALINGS)
+
+
 GA_SECTION = s.section({
     "pop_size": s.integer("Individuals per generation of each level-1 GA solve.", default=24,
                           minimum=2),
@@ -48,13 +62,9 @@ GA_SECTION = s.section({
                        "its forward-difference gradient fills one population run.",
                        default="none", choices=["none", "SLSQP", "L-BFGS-B"]),
     "polish_maxiter": s.integer("Iterations of the polish.", default=20, minimum=1),
-    "polish_scaling": s.string(
-        "Variables the level-1 polishes (the free variables' and the targets' step) work "
-        "on: 'none', the raw ones; 'bounds', the unit box of their bounds, for variables "
-        "of very different ranges (the steering ratio spans 0.5, the tire's a3 968 N/deg). "
-        "'bounds' halves brand_concepts' ATC iterations but changes the cascade's paths "
-        "elsewhere (docs/performance.md, section 12).", default="none",
-        choices=["none", "bounds"]),
+    "polish_scaling": polish_scaling_key(
+        "the level-1 polishes (the free variables' and the targets' step)",
+        "the steering ratio spans 0.5, the tire's a3 968 N/deg"),
     "targets": s.string(
         "How level 1 moves its targets. 'gradient': the GA searches the free variables with "
         "the targets held, then a bounded L-BFGS-B step (forward differences in one "
@@ -97,6 +107,9 @@ LEVEL2_SECTION = s.section({
                             "stop it at gaps set by the weights (measured: 1.7 % on the "
                             "maximum-performance Comfort concept).", default=1e-3,
                             minimum=0.0),
+    "polish_scaling": polish_scaling_key(
+        "the GA's polish", "knuckle-point offsets in -1..1 beside bushing ratios in "
+        "bushing_ratio_bounds"),
     "tol": s.number("Gradient solver: SLSQP tolerance.", default=1e-8, minimum=0.0),
     "partition": s.string("How an axle's suspension is split into level-2 elements: 'split' "
                           "(the dissertation's Figure 13: a kinematics and a compliance "
@@ -120,6 +133,9 @@ ALL_IN_ONE_SECTION = s.section({
                        default="SLSQP", choices=["none", "SLSQP", "L-BFGS-B"]),
     "polish_maxiter": s.integer("Polish iterations (without an evaluation budget).",
                                 default=40, minimum=1),
+    "polish_scaling": polish_scaling_key(
+        "the polish", "the free level-1 variables beside the knuckle-point offsets in -1..1 "
+        "and the bushing ratios"),
     "evaluations": s.integer("Evaluation budget (0: none); four fifths to the GA, the rest "
                              "to the polish.", default=0, minimum=0),
     "restarts": s.boolean("With an evaluation budget: when the GA stalls with more than "

@@ -51,7 +51,8 @@ from mdo_handling.vehicle.elements import (
 def all_in_one_problem(setup: VehicleDesignSetup, pop_size: int, seed: int, max_gen: int,
                        polish: str | None, polish_maxiter: int, stall_generations: int,
                        ftol: float, folder: Any = None,
-                       start: Mapping[str, np.ndarray] | None = None) -> om.Problem:
+                       start: Mapping[str, np.ndarray] | None = None,
+                       polish_scaling: str = "none") -> om.Problem:
     """Return the set-up all-in-one Problem of ``setup`` with its GA driver.
 
     Parameters
@@ -71,6 +72,8 @@ def all_in_one_problem(setup: VehicleDesignSetup, pop_size: int, seed: int, max_
     start : mapping, optional
         The initial population's first member, ``{design variable: (1, k)}`` in model
         units (default: the reference design, the knuckle points and bushings unchanged).
+    polish_scaling : str
+        The variables the polish works on (:data:`mdo_handling.ga.polish.SCALINGS`).
 
     Under ``mpirun``, when the study unit has several ranks, each generation's rows are
     split over them (the model holds ``ceil(pop_size / ranks)`` rows); the result is the
@@ -133,8 +136,8 @@ def all_in_one_problem(setup: VehicleDesignSetup, pop_size: int, seed: int, max_
     model.add_objective("total.f")
     driver = GADriver(pop_size=pop_size, max_gen=max_gen, vectorized=True, seed=seed,
                       stall_generations=stall_generations, ftol=ftol, polish_method=polish,
-                      polish_maxiter=polish_maxiter, disp=False, rows_per_run=n,
-                      population_comm=comm)
+                      polish_maxiter=polish_maxiter, polish_scaling=polish_scaling,
+                      disp=False, rows_per_run=n, population_comm=comm)
     if start is None:
         start = {f"design.{name}": np.array([[float(np.clip(setup.reference_values[name],
                                                             *setup.bounds[name]))]])
@@ -228,7 +231,8 @@ def run_all_in_one(study_section: Mapping[str, Any], objective: Mapping[str, Any
     while True:
         prob = all_in_one_problem(setup, pop, run_seed, max_gen, polish, polish_maxiter, stall,
                                   float(aio["function_tolerance"]),
-                                  folder=folder if not segments else None, start=start)
+                                  folder=folder if not segments else None, start=start,
+                                  polish_scaling=aio["polish_scaling"])
         with _quiet_unitless():
             prob.run_driver()
         run = prob.driver.ga_result

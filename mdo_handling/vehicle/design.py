@@ -570,6 +570,7 @@ class VehicleDesignSetup:
                               stall_generations=int(ga["stall_generations"]),
                               polish_method=lv2_polish, polish_maxiter=int(lv2["maxiter"]),
                               polish_relative_ftol=float(lv2["polish_ftol"]),
+                              polish_scaling=lv2["polish_scaling"],
                               warm_start_radius=lv2["warm_start_radius"])
         base = atc_settings.driver_from_settings(sec["atc"], seed=seed)
         driver = _ProgressATCDriver()
