@@ -35,10 +35,15 @@ design:
     # one population run): the GA finds the basin, the polish the corner of Eq. 5's kinks
     polish: SLSQP
     polish_maxiter: 20
-    # polish_scaling: bounds would run the polishes on the unit box of the bounds (the
-    # steering ratio spans 0.5, the tire's a3 968 N/deg): 2-4 ATC iterations per concept
-    # instead of 2-10, 30-42 s on seeds 0-2. It is not the default because other studies'
-    # cascades then take worse paths (docs/performance.md, section 12).
+    # the polishes on the unit box of the bounds (the steering ratio spans 0.5, the tire's
+    # a3 968 N/deg): on the raw variables SLSQP stops "successfully" far from the optimum
+    # and the cascade's iterations make up for it. With level 2's polish (below) and
+    # hold_consistent, measured on seeds 0-5: 30 of 30 concepts converged (29 of 30 with
+    # the raw polish), 44,100 evaluations per study on average (70,900 raw), every Eq. 5
+    # at most 1.1e-3 (docs/performance.md, section 13)
+    polish_scaling: bounds
+  level2:
+    polish_scaling: bounds
   atc:
     max_iter: 15
     # The cascade of issue 13: level 1 by blocks (the GA, then SLSQP, on the free variables
@@ -58,6 +63,11 @@ design:
     # their targets to Eq. 5 < 5e-5 with gaps < 0.3 % from iteration 5, yet ran to the
     # 15-iteration limit, their dual residual scattering 2e-3 to 4e-2 on the GA's noise).
     objective_floor: 1.0e-4
+    # Weights of entries already within tol_consistency stop growing: on the GA's scatter
+    # the classic rule kept growing them, and the multiplier and dual criteria then failed
+    # at gaps below 0.2 % (Lexus, seeds 1 and 4 with the scaled polishes alone, to the
+    # iteration limit; as in max_performance.yaml)
+    hold_consistent: true
 profiles:
   compare:                     # the cascade beside the all-in-one yardstick (issue 13)
     design:

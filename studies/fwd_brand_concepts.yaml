@@ -39,6 +39,14 @@ design:
     # one population run): the GA finds the basin, the polish the corner of Eq. 5's kinks
     polish: SLSQP
     polish_maxiter: 20
+    # the polishes on the unit box of the bounds, and weights held within tol_consistency,
+    # as in brand_concepts.yaml: measured on seeds 0-2, 15 of 15 concepts converged (14 of
+    # 15 with the raw polish and the classic weight rule: Toyota, seed 2, to the iteration
+    # limit), 45,300 evaluations per study on average (62,200), Eq. 5 lower on every seed
+    # (docs/performance.md, section 13)
+    polish_scaling: bounds
+  level2:
+    polish_scaling: bounds
   atc:
     max_iter: 15
     # The cascade of issue 13: level 1 by blocks (the GA, then SLSQP, on the free variables
@@ -58,6 +66,7 @@ design:
     # their targets to Eq. 5 < 5e-5 with gaps < 0.3 % from iteration 5, yet ran to the
     # 15-iteration limit, their dual residual scattering 2e-3 to 4e-2 on the GA's noise).
     objective_floor: 1.0e-4
+    hold_consistent: true
 profiles:
   compare:                     # the cascade beside the all-in-one yardstick (issue 13)
     design:
