@@ -108,8 +108,8 @@ LEVEL2_SECTION = s.section({
                             "maximum-performance Comfort concept).", default=1e-3,
                             minimum=0.0),
     "polish_scaling": polish_scaling_key(
-        "the GA's polish", "knuckle-point offsets in -1..1 beside bushing ratios in "
-        "bushing_ratio_bounds"),
+        "the elements' GA polishes", "knuckle-point offsets in -1..1 beside bushing ratios "
+        "in bushing_ratio_bounds"),
     "tol": s.number("Gradient solver: SLSQP tolerance.", default=1e-8, minimum=0.0),
     "partition": s.string("How an axle's suspension is split into level-2 elements: 'split' "
                           "(the dissertation's Figure 13: a kinematics and a compliance "
@@ -134,8 +134,8 @@ ALL_IN_ONE_SECTION = s.section({
     "polish_maxiter": s.integer("Polish iterations (without an evaluation budget).",
                                 default=40, minimum=1),
     "polish_scaling": polish_scaling_key(
-        "the polish", "the free level-1 variables beside the knuckle-point offsets in -1..1 "
-        "and the bushing ratios"),
+        "the polishes of its GA runs", "the free level-1 variables beside the knuckle-point "
+        "offsets in -1..1 and the bushing ratios"),
     "evaluations": s.integer("Evaluation budget (0: none); four fifths to the GA, the rest "
                              "to the polish.", default=0, minimum=0),
     "restarts": s.boolean("With an evaluation budget: when the GA stalls with more than "
