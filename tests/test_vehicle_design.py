@@ -190,15 +190,18 @@ def test_the_all_in_one_polish_scaling_reaches_its_ga_driver(monkeypatch):
 
     built = []
 
+    class BuiltBeforeTheGA(BaseException):
+        """Stops the run once the first all-in-one problem is built."""
+
     def first_problem(*args, **kwargs):
         built.append(all_in_one.all_in_one_problem.__wrapped__(*args, **kwargs))
-        raise KeyboardInterrupt  # stop before the GA runs
+        raise BuiltBeforeTheGA
 
     first_problem.__wrapped__ = all_in_one.all_in_one_problem
     monkeypatch.setattr(all_in_one, "all_in_one_problem", first_problem)
     sec = {"vehicle": str(VEHICLE), "method": "all_in_one",
            "all_in_one": {"polish_scaling": "bounds", "pop_size": 4}}
-    with warnings.catch_warnings(), pytest.raises(KeyboardInterrupt):
+    with warnings.catch_warnings(), pytest.raises(BuiltBeforeTheGA):
         warnings.filterwarnings("ignore", message=".*with units of 'unitless'")
         all_in_one.run_all_in_one(sec, BMW, seed=1, base_dir=VEHICLE.parent)
     assert built[0].driver.options["polish_scaling"] == "bounds"

@@ -39,7 +39,7 @@ def polish_scaling_key(polishes: str, ranges: str) -> s.Field:
     return s.string(
         f"Variables {polishes} work on: 'none', the raw ones; 'bounds', the unit box of "
         f"their bounds, for variables of very different ranges ({ranges}). The shipped "
-        "studies' measurements of both are in docs/performance.md, section 12.",
+        "studies' measurements of both are in docs/performance.md, sections 12 and 13.",
         default="none", choices=POLISH_SCALINGS)
 
 
