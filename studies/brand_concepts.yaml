@@ -38,8 +38,8 @@ design:
     # the polishes on the unit box of the bounds (the steering ratio spans 0.5, the tire's
     # a3 968 N/deg): on the raw variables SLSQP stops "successfully" far from the optimum
     # and the cascade's iterations make up for it. With level 2's polish (below) and
-    # hold_consistent, measured on seeds 0-5: 30 of 30 concepts converged (29 of 30 with
-    # the raw polish), 44,100 evaluations per study on average (70,900 raw), every Eq. 5
+    # hold_consistent, measured on seeds 0-8: 44 of 45 concepts converged (43 of 45 with
+    # the raw polish), 54,700 evaluations per study on average (75,200 raw), every Eq. 5
     # at most 1.1e-3 (docs/performance.md, section 13)
     polish_scaling: bounds
   level2:
