@@ -40,10 +40,9 @@ design:
     polish: SLSQP
     polish_maxiter: 20
     # the polishes on the unit box of the bounds, and weights held within tol_consistency,
-    # as in brand_concepts.yaml: measured on seeds 0-2, 15 of 15 concepts converged (14 of
-    # 15 with the raw polish and the classic weight rule: Toyota, seed 2, to the iteration
-    # limit), 45,300 evaluations per study on average (62,200), Eq. 5 lower on every seed
-    # (docs/performance.md, section 13)
+    # as in brand_concepts.yaml: measured on seeds 0-5, 2 of 30 concepts at the iteration
+    # limit as with the raw polish and the classic weight rule, 60,200 evaluations per study
+    # on average (62,400), Eq. 5 lower on every seed (docs/performance.md, section 13)
     polish_scaling: bounds
   level2:
     polish_scaling: bounds
