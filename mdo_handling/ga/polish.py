@@ -13,8 +13,9 @@ and Wright, "Numerical Optimization" (2nd ed.), sec. 2.2. SLSQP's and L-BFGS-B's
 quasi-Newton matrices start from the identity, so on raw variables whose ranges differ by
 orders of magnitude (the vehicle element's steering ratio spans 0.5, its tire ``a3`` 968
 N/deg) their first steps follow the widest variable and they stop far from the optimum.
-The default, ``"none"``, keeps the raw variables (the shipped studies' setting:
-docs/performance.md, section 12, gives what the scaling changes in them).
+The default, ``"none"``, keeps the raw variables; of the shipped studies the brand-concept
+ones set ``"bounds"`` (docs/performance.md, sections 12 and 13, give what the scaling
+changes in each).
 """
 
 from __future__ import annotations
